@@ -4,9 +4,10 @@ A square reservoir (1 m of water) in the corner of a closed flat box collapses;
 the benchmark times ``run_one_step`` (neighbour search, smoothing-length
 iteration, forces, walls, integration) over a fixed number of sub-steps and
 the grid output, at 1 and 2 threads, and reports particle-steps per second
-(medians of repeats after a warm-up).
+(medians of repeats after a warm-up), with the pair lists kept while valid (the
+default ``neighbour_skin``) and rebuilt every sub-step (skin 0), side by side.
 
-    NUMBA_NUM_THREADS=2 python benchmarks/bench_swe.py [--particles 100000] [--quick]
+    python benchmarks/bench_swe.py [--particles 100000] [--quick]
 """
 
 import argparse
@@ -24,7 +25,7 @@ from _common import format_table, machine_info, run_worker, write_json  # noqa: 
 TARGET = {1: 1.2e6, 2: 2.0e6}
 
 
-def worker(n_particles, steps, repeats):
+def worker(n_particles, steps, repeats, skin):
     from landlab_sph.components import ShallowWaterSPH
     from landlab_sph.setups import closed_box, lattice
 
@@ -33,7 +34,7 @@ def worker(n_particles, steps, repeats):
     dx = 2 * spacing
     n = int(round(3 * side / dx)) + 2
     grid = closed_box((n, n), dx, (-dx, -dx), lambda x, y: 0.0 * x)
-    sph = ShallowWaterSPH(grid, mannings_n=0.01)
+    sph = ShallowWaterSPH(grid, mannings_n=0.01, **({} if skin is None else {"neighbour_skin": skin}))
     x, y = lattice(-0.5 * dx, side - 0.5 * dx, -0.5 * dx, side - 0.5 * dx, spacing)
     sph.add_particles(x, y, 1.0 * spacing**2)
     t0 = time.perf_counter()
@@ -52,6 +53,7 @@ def worker(n_particles, steps, repeats):
 
     return {
         "threads": numba.get_num_threads(),
+        "neighbour_skin": sph._skin,
         "particles": sph.number_of_particles,
         "steps": steps,
         "first_call_s": first_call,
@@ -71,22 +73,28 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="20k particles")
     parser.add_argument("--worker", type=int, default=0, help=argparse.SUPPRESS)
+    parser.add_argument("--skin", type=float, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     n = 20_000 if args.quick else args.particles
     if args.worker:
-        print(json.dumps(worker(n, args.steps, args.repeats)))
+        print(json.dumps(worker(n, args.steps, args.repeats, args.skin)))
         return
     rows, results = [], []
     for threads in (1, 2):
         env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": "1"}
-        res = run_worker([__file__, "--worker", "1", "--particles", n, "--steps", args.steps,
-                          "--repeats", args.repeats], env=env)
-        results.append(res)
-        rows.append([threads, res["particles"], f"{res['particle_steps_per_s']:.3e}",
-                     f"{res['particle_steps_per_s'] / TARGET[threads]:.2f}",
-                     f"{res['particle_steps_per_cpu_s']:.3e}", f"{res['first_call_s']:.1f}"])
-    print(format_table(["threads", "particles", "particle-steps/s (wall)", "ratio to target",
+        for skin in (None, 0.0):  # the default, then lists rebuilt every sub-step
+            extra = [] if skin is None else ["--skin", skin]
+            res = run_worker([__file__, "--worker", "1", "--particles", n, "--steps", args.steps,
+                              "--repeats", args.repeats, *extra], env=env)
+            results.append(res)
+            rows.append([threads, res["neighbour_skin"], res["particles"], f"{res['particle_steps_per_s']:.3e}",
+                         f"{res['particle_steps_per_s'] / TARGET[threads]:.2f}",
+                         f"{res['particle_steps_per_cpu_s']:.3e}", f"{res['first_call_s']:.1f}"])
+    print(format_table(["threads", "neighbour_skin", "particles", "particle-steps/s (wall)", "ratio to target",
                         "particle-steps per CPU s", "first call [s]"], rows))
+    for threads in (1, 2):
+        kept, rebuilt = (r["particle_steps_per_s"] for r in results if r["threads"] == threads)
+        print(f"{threads} thread(s): kept lists / rebuilt every sub-step = {kept / rebuilt:.2f}")
     print(f"load average {os.getloadavg()[0]:.1f} (other work on the machine lowers the wall-clock rates)")
     write_json("bench_swe", {"machine": machine_info(), "targets": TARGET, "results": results})
 

@@ -13,7 +13,7 @@ from landlab import Component, RasterModelGrid
 
 from landlab_sph.components._fields import info
 from landlab_sph.kernels import SUPPORT, kernel_code
-from landlab_sph.pairlist import build_search, query_pairs
+from landlab_sph.pairlist import query_pairs
 from landlab_sph.particles import ParticleStore
 from landlab_sph.runoff import RunoffSource
 from landlab_sph.swe import (
@@ -26,9 +26,10 @@ from landlab_sph.swe import (
     solve_smoothing_length,
     stable_time_step,
 )
+from landlab_sph.swe_pairs import SurfacePairs
 from landlab_sph.swe_sediment import SedimentParameters, SuspendedSediment
 from landlab_sph.terrain import bicubic_coefficients, fill_solid, sample_bed
-from landlab_sph.walls import OPEN, WALL, classify_nodes, keep_out_of_walls, mirror_ghosts, node_kinds_at
+from landlab_sph.walls import OPEN, WALL, classify_nodes, keep_out_of_walls, node_kinds_at
 
 _PARTICLE_FIELDS = {
     "x": np.float64,
@@ -48,7 +49,11 @@ _PARTICLE_FIELDS = {
     "bxy": np.float64,
     "byy": np.float64,
     "sediment": np.float64,  # grain volume carried [m^3]; C = sediment / volume
+    "h_growth": np.float64,  # relative growth of h in the last force pass [-], >= 0
 }
+_CAP_STEPS = 8
+"""Pair lists are built with room for this many force passes of each
+particle's last growth of h (at least 5 %)."""
 _GEOMETRY = ("b", "bx", "by", "bxx", "bxy", "byy")
 
 
@@ -139,6 +144,12 @@ class ShallowWaterSPH(Component):
         ``4 * smoothing_factor * particle_spacing``.
     kernel : {"wendland", "cubic"}, optional
         Smoothing kernel.
+    neighbour_skin : float, optional
+        Relative skin s >= 0 of the pair lists' search radius: the lists are
+        kept until a particle has moved by s times its support radius / 2
+        (:mod:`landlab_sph.swe_pairs`); 0 rebuilds them every sub-step. The
+        results do not depend on it beyond round-off (and images across walls
+        that a thin neighbour's support reaches).
     gravity : float, optional
         Gravitational acceleration [m/s^2].
     erosion_coefficient : float, optional
@@ -242,6 +253,7 @@ class ShallowWaterSPH(Component):
         viscosity=0.5,
         max_smoothing_length=None,
         kernel="wendland",
+        neighbour_skin=0.25,
         gravity=9.81,
         erosion_coefficient=0.0,
         critical_shear_stress=None,
@@ -287,12 +299,14 @@ class ShallowWaterSPH(Component):
             4.0 * self._eta * self._spacing if max_smoothing_length is None else max_smoothing_length,
         )
         self._kind = kernel_code(kernel)
+        self._skin = _check_positive("neighbour_skin", neighbour_skin, allow_zero=True)
         self._g = _check_positive("gravity", gravity)
 
         self._x0 = float(grid.x_of_node[0])
         self._y0 = float(grid.y_of_node[0])
         self._shape = grid.shape
         self._node_kind = classify_nodes(grid.status_at_node, self._shape)
+        self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy)
         self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
         self._read_bed()
 
@@ -302,6 +316,7 @@ class ShallowWaterSPH(Component):
         self._removed = 0.0
         self._forces_valid = False
         self._sorted = None
+        self._lists = None  # pair lists, kept while valid
         self._init_sediment(
             erosion_coefficient=erosion_coefficient, critical_shear_stress=critical_shear_stress,
             erosion_exponent=erosion_exponent, grain_size=grain_size, sediment_density=sediment_density,
@@ -533,6 +548,9 @@ class ShallowWaterSPH(Component):
         runoff_saved = self._runoff.get_state()
         out_before = self._removed + self._runoff.passed
         start = self._time
+        # each call starts from fresh pair lists, so that a run restarted from
+        # save_state between calls continues bitwise
+        self._lists = None
         try:
             if "water__unit_flux_in" in self._grid.at_node:
                 self._births(self._grid.at_node["water__unit_flux_in"], dt)
@@ -555,6 +573,7 @@ class ShallowWaterSPH(Component):
             self._runoff.set_state(runoff_saved)
             self._time, self._removed = saved[1], saved[2]
             self._forces_valid = False
+            self._lists = None
             raise NumericalFailure(f"ShallowWaterSPH: step failed ({err}); state restored") from None
 
     # ------------------------------------------------------------ checkpoint
@@ -725,6 +744,7 @@ class ShallowWaterSPH(Component):
         # the store holds the forces of its positions; the next sub-step recomputes the rest
         self._forces_valid = bool(attrs["forces_valid"])
         self._sorted = None
+        self._lists = None
         extra = {key: ds[f"extra__{key}"].values for key in json.loads(attrs["extra_keys"])}
         if extra:
             self._set_extra_state(extra)
@@ -827,72 +847,68 @@ class ShallowWaterSPH(Component):
         if not self._forces_valid:
             self._compute_forces()
 
+    def _smoothing_length_caps(self, h):
+        """Caps of h [m] for new pair lists: room for :data:`_CAP_STEPS` more
+        force passes at each particle's last growth of h, at least 5 %."""
+        room = np.maximum(1.05, 1.0 + _CAP_STEPS * self._store["h_growth"])
+        return np.minimum(room * h, self._h_max)
+
     def _compute_forces(self):
         """Ghosts, pair lists, smoothing lengths and depth, pair forces.
 
-        Pair lists are built for a search radius of ``SUPPORT * h_cap`` with
-        ``h_cap = min(1.1 h, max_smoothing_length)``; where the consistent h
-        would pass its cap the lists are rebuilt with larger caps, so that h is
-        always consistent (or at the global maximum).
+        Pair lists (:class:`landlab_sph.swe_pairs.SurfacePairs`) are built for
+        caps of h with room for its growth (:meth:`_smoothing_length_caps`) and
+        a skin of ``neighbour_skin``, and kept within a call while every
+        particle stays within the skin; where the consistent h would pass its
+        cap they are rebuilt with larger caps, so that h is always consistent
+        (or at the global maximum).
         """
         st = self._store
-        n = len(st)
-        h_cap = np.minimum(1.1 * st["h"], self._h_max)
+        lists = self._lists
+        if lists is not None and lists.valid_for(st.ids, st["x"], st["y"]):
+            lists.move(st["x"], st["y"])
+        else:
+            lists = None
+        h_cap = None
         while True:
-            gx, gy, gsrc, gflip = mirror_ghosts(
-                st["x"], st["y"], SUPPORT * h_cap, self._node_kind, self._x0, self._y0, self._dx, self._dy
-            )
-            all_xy = np.column_stack([np.concatenate([st["x"], gx]), np.concatenate([st["y"], gy])])
-            all_cap = np.concatenate([h_cap, h_cap[gsrc]])
-            order, search = build_search(all_xy, SUPPORT * all_cap)
-            slots = np.flatnonzero(order < n)
-            # pairs of the real particles, in sorted order
-            pairs = query_pairs(search, search[0][slots], SUPPORT * all_cap[order[slots]])
-            real = order[slots]  # store index of each row
-            V = np.concatenate([st["volume"], st["volume"][gsrc]])[order]
+            if lists is None:
+                if h_cap is None:
+                    h_cap = self._smoothing_length_caps(st["h"])
+                lists = SurfacePairs(st["x"], st["y"], h_cap, st["volume"], self._skin, self._walls)
+                st.reorder(lists.real)  # real particles in cell order (locality); ghosts follow
+                lists.adopt(st.ids)
+            spos = lists.search[0]
             h, d, om, _ = solve_smoothing_length(
-                *pairs, slots, search[0][:, 0], search[0][:, 1], V, st["h"][real], all_cap[order[slots]],
+                *lists.pairs, lists.slots, spos[:, 0], spos[:, 1], lists.volume, st["h"], lists.h_cap,
                 self._eta, self._kind, 1e-10,
             )
-            capped = (h >= h_cap[real]) & (h_cap[real] < self._h_max)
+            capped = (h >= lists.h_cap) & (lists.h_cap < self._h_max)
             if not capped.any():
                 break
-            h_cap[real[capped]] = np.minimum(1.5 * h_cap[real[capped]], self._h_max)
-        # real particles in cell order from now on (locality); ghosts follow
-        st.reorder(real)
+            # rebuild: the capped get 1.5 times their cap, the others room from their h now
+            h_cap = self._smoothing_length_caps(h)
+            h_cap[capped] = np.minimum(1.5 * lists.h_cap[capped], self._h_max)
+            lists = None
+        self._lists = lists
+        st["h_growth"] = np.maximum(h / st["h"] - 1.0, 0.0)
         st["h"], st["depth"], st["omega"] = h, d, om
-        rank = np.empty(n, dtype=np.int64)
-        rank[real] = np.arange(n)
-        gslots = np.flatnonzero(order >= n)
-        ghost = order[gslots] - n
-        gsrc = rank[gsrc[ghost]]
-        gflip = gflip[ghost]
         geom = sample_bed(st["x"], st["y"], self._coef, self._x0, self._y0, self._dx, self._dy)
         for name, a in zip(_GEOMETRY, geom):
             st[name] = a
 
-        def combined(a, flip_bit=0):
-            """Per-particle values on the sorted real + ghost particles."""
-            out = np.empty(order.size)
-            out[slots] = a
-            g = a[gsrc]
-            if flip_bit:
-                g = np.where(gflip & flip_bit, -g, g)
-            out[gslots] = g
-            return out
-
+        combined = lists.combined
         j2 = 1.0 + st["bx"] ** 2 + st["by"] ** 2
         H = combined(h)
         columns = {
-            "x": search[0][:, 0], "y": search[0][:, 1], "vx": combined(st["vx"], 1), "vy": combined(st["vy"], 2),
-            "volume": V, "h": H, "inv_h": 1.0 / H, "pterm": combined(self._g / (2.0 * j2 * om * h**4)),
+            "x": spos[:, 0], "y": spos[:, 1], "vx": combined(st["vx"], 1), "vy": combined(st["vy"], 2),
+            "volume": lists.volume, "h": H, "inv_h": 1.0 / H, "pterm": combined(self._g / (2.0 * j2 * om * h**4)),
             "cs": combined(np.sqrt(self._g * d / j2)), "depth": combined(d),
         }
         data = np.column_stack([columns[name] for name in PAIR_DATA])
-        fx, fy = pair_forces(*pairs, slots, data, self._alpha, self._kind)
+        fx, fy = pair_forces(*lists.pairs, lists.slots, data, self._alpha, self._kind)
         st["fx"], st["fy"] = fx, fy
-        self._sorted = (search, V, H, combined)
-        self._pairs = (pairs, slots, order.size)  # for the sediment pass
+        self._sorted = (lists.search, lists.volume, H, combined)
+        self._pairs = (lists.pairs, lists.slots, lists.n_sorted)  # for the sediment pass
         self._forces_valid = True
 
     # ------------------------------------------------------------- sediment

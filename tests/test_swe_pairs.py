@@ -1,0 +1,101 @@
+"""Pair lists kept over several sub-steps (landlab_sph.swe_pairs) against a
+brute-force search at the current positions, and against rebuilding every step."""
+
+import numpy as np
+import pytest
+
+from landlab_sph.components import ShallowWaterSPH
+from landlab_sph.kernels import SUPPORT
+from landlab_sph.setups import closed_box, lattice
+from landlab_sph.walls import mirror_ghosts
+
+
+def dam_break(skin, shape=(24, 24), dx=0.5):
+    """A 4 m square of 1 m water in the corner of a closed flat box (walls on two
+    sides of the reservoir, a concave corner, a fast front)."""
+    grid = closed_box(shape, dx, (0.0, 0.0), lambda x, y: 0.02 * np.sin(x) * np.cos(y))
+    sph = ShallowWaterSPH(grid, mannings_n=0.02, neighbour_skin=skin)
+    x, y = lattice(0.3, 4.3, 0.3, 4.3, 0.25)
+    sph.add_particles(x, y, 1.0 * 0.25**2)
+    return sph
+
+
+def sub_steps(sph, n):
+    """``n`` sub-steps inside one call (the lists are kept only within a call)."""
+    dt = sph.calc_time_step()
+    sph.run_one_step(n * dt * 0.999)
+
+
+def listed_pairs(sph):
+    """Per real particle: the set of (source particle, flip) it is paired with
+    within the support max(2 h_i, 2 h_j), from the kept lists."""
+    lists, st = sph._lists, sph._store
+    first, count, nbr = lists.pairs
+    spos = lists.search[0]
+    source = np.empty(lists.n_sorted, dtype=np.int64)
+    flip = np.zeros(lists.n_sorted, dtype=np.int64)
+    source[lists.slots] = np.arange(len(st))
+    source[lists.gslots] = lists.gsrc
+    flip[lists.gslots] = lists.gflip
+    h = st["h"]
+    out = []
+    for k in range(len(st)):
+        j = nbr[first[k] : first[k] + count[k]]
+        r = np.hypot(spos[lists.slots[k], 0] - spos[j, 0], spos[lists.slots[k], 1] - spos[j, 1])
+        inside = r < SUPPORT * np.maximum(h[k], h[source[j]])
+        out.append({(int(s), int(f)) for s, f in zip(source[j][inside], flip[j][inside])})
+    return out
+
+
+def brute_pairs(sph):
+    """The same sets from the current positions and a fresh set of ghosts
+    (mirrors across the faces within 2 h of each particle)."""
+    st = sph._store
+    x, y, h = st["x"], st["y"], st["h"]
+    gx, gy, gsrc, gflip = mirror_ghosts(x, y, SUPPORT * h, *sph._walls)
+    px, py = np.concatenate([x, gx]), np.concatenate([y, gy])
+    source = np.concatenate([np.arange(x.size), gsrc])
+    flip = np.concatenate([np.zeros(x.size, dtype=np.int64), gflip])
+    r = np.hypot(x[:, None] - px[None], y[:, None] - py[None])
+    inside = r < SUPPORT * np.maximum(h[:, None], h[source][None])
+    return [{(int(s), int(f)) for s, f in zip(source[row], flip[row])} for row in inside]
+
+
+def test_kept_lists_hold_every_pair_of_the_current_positions():
+    sph = dam_break(skin=0.2)
+    builds = []
+    for _ in range(4):
+        sub_steps(sph, 1)  # one sub-step per call: a fresh build, then...
+        sub_steps(sph, 25)  # ...25 sub-steps in one call, the lists kept while valid
+        builds.append(sph._lists)
+        got, ref = listed_pairs(sph), brute_pairs(sph)
+        missing = [k for k in range(len(ref)) if not ref[k] <= got[k]]
+        assert not missing, f"pairs missing from the kept lists of {len(missing)} particles"
+    # the check above is only worth something if lists were actually kept: the
+    # positions at the last build differ from the current ones
+    lists = sph._lists
+    moved = np.hypot(sph._store["x"] - lists._x0, sph._store["y"] - lists._y0)
+    assert moved.max() > 0.0
+
+
+def test_results_do_not_depend_on_the_skin_beyond_round_off():
+    """A dam break against two walls and a concave corner on a bumpy bed: the
+    ghosts of the skinned build are a superset whose extra images lie outside
+    every support here, so the trajectories agree to round-off."""
+    a, b = dam_break(skin=0.0), dam_break(skin=0.3)
+    for _ in range(4):
+        sub_steps(a, 10)
+        sub_steps(b, 10)
+    oa, ob = np.argsort(a._store.ids), np.argsort(b._store.ids)
+    assert a._store["x"].max() > 5.0  # the front has left the reservoir
+    for name in ("x", "y", "vx", "vy", "h", "depth"):
+        scale = np.abs(a._store[name]).max()
+        np.testing.assert_allclose(b._store[name][ob], a._store[name][oa], rtol=0, atol=1e-11 * scale, err_msg=name)
+    assert a.water_budget == b.water_budget
+
+
+@pytest.mark.parametrize("skin", [-0.1, np.nan, np.inf])
+def test_a_bad_skin_is_refused(skin):
+    grid = closed_box((6, 6), 1.0, (0.0, 0.0), lambda x, y: 0.0 * x)
+    with pytest.raises(ValueError, match="neighbour_skin"):
+        ShallowWaterSPH(grid, neighbour_skin=skin)
