@@ -5,7 +5,8 @@ the benchmark times ``run_one_step`` (neighbour search, smoothing-length
 iteration, forces, walls, integration) over a fixed number of sub-steps and
 the grid output, at 1 and 2 threads, and reports particle-steps per second
 (medians of repeats after a warm-up), with the pair lists kept while valid (the
-default ``neighbour_skin``) and rebuilt every sub-step (skin 0), side by side.
+default ``neighbour_skin``) and rebuilt every sub-step (skin 0), side by side
+in one process, timed alternately.
 
     python benchmarks/bench_swe.py [--particles 100000] [--quick]
 """
@@ -25,7 +26,8 @@ from _common import format_table, machine_info, run_worker, write_json  # noqa: 
 TARGET = {1: 1.2e6, 2: 2.0e6}
 
 
-def worker(n_particles, steps, repeats, skin):
+def dam_break(n_particles, **keywords):
+    """The reservoir of ``n_particles`` (0.1 m apart, 1 m deep) in its box."""
     from landlab_sph.components import ShallowWaterSPH
     from landlab_sph.setups import closed_box, lattice
 
@@ -34,36 +36,51 @@ def worker(n_particles, steps, repeats, skin):
     dx = 2 * spacing
     n = int(round(3 * side / dx)) + 2
     grid = closed_box((n, n), dx, (-dx, -dx), lambda x, y: 0.0 * x)
-    sph = ShallowWaterSPH(grid, mannings_n=0.01, **({} if skin is None else {"neighbour_skin": skin}))
+    sph = ShallowWaterSPH(grid, mannings_n=0.01, **keywords)
     x, y = lattice(-0.5 * dx, side - 0.5 * dx, -0.5 * dx, side - 0.5 * dx, spacing)
     sph.add_particles(x, y, 1.0 * spacing**2)
-    t0 = time.perf_counter()
-    sph.run_one_step(sph.calc_time_step())  # compile / load from cache
-    first_call = time.perf_counter() - t0
-    rates, cpu_rates = [], []
-    for _ in range(repeats):
-        dt = sph.calc_time_step()
-        c0, t0 = time.process_time(), time.perf_counter()
-        sph.run_one_step(steps * dt * 0.999)  # exactly `steps` sub-steps (CFL-limited)
-        wall = time.perf_counter() - t0
-        cpu = time.process_time() - c0
-        rates.append(sph.number_of_particles * steps / wall)
-        cpu_rates.append(sph.number_of_particles * steps / cpu)
+    return sph
+
+
+def worker(n_particles, steps, repeats):
+    """The default component and one that rebuilds its lists every sub-step
+    (skin 0), timed alternately on the same dam break (the machine's speed
+    drifts; alternating keeps the ratio fair)."""
     import numba
 
-    return {
-        "threads": numba.get_num_threads(),
-        "neighbour_skin": sph._skin,
-        "particles": sph.number_of_particles,
-        "steps": steps,
-        "first_call_s": first_call,
-        "particle_steps_per_s": float(np.median(rates)),
-        "all": rates,
-        # particle-steps per CPU second: at 1 thread the cost of the run itself,
-        # robust to other work on a shared machine (at 2 threads it sums both)
-        "particle_steps_per_cpu_s": float(np.median(cpu_rates)),
-        "residual": sph.water_budget["residual"],
-    }
+    models = [dam_break(n_particles), dam_break(n_particles, neighbour_skin=0.0)]
+    first_call = []
+    for sph in models:
+        t0 = time.perf_counter()
+        sph.run_one_step(sph.calc_time_step())  # compile / load from cache
+        first_call.append(time.perf_counter() - t0)
+    rates = [[], []]
+    cpu_rates = [[], []]
+    for _ in range(repeats):
+        for k, sph in enumerate(models):
+            dt = sph.calc_time_step()
+            c0, t0 = time.process_time(), time.perf_counter()
+            sph.run_one_step(steps * dt * 0.999)  # exactly `steps` sub-steps (CFL-limited)
+            wall = time.perf_counter() - t0
+            cpu = time.process_time() - c0
+            rates[k].append(sph.number_of_particles * steps / wall)
+            cpu_rates[k].append(sph.number_of_particles * steps / cpu)
+    return [
+        {
+            "threads": numba.get_num_threads(),
+            "neighbour_skin": sph._skin,
+            "particles": sph.number_of_particles,
+            "steps": steps,
+            "first_call_s": first_call[k],
+            "particle_steps_per_s": float(np.median(rates[k])),
+            "all": rates[k],
+            # particle-steps per CPU second: at 1 thread the cost of the run itself,
+            # robust to other work on a shared machine (at 2 threads it sums both)
+            "particle_steps_per_cpu_s": float(np.median(cpu_rates[k])),
+            "residual": sph.water_budget["residual"],
+        }
+        for k, sph in enumerate(models)
+    ]
 
 
 def main():
@@ -73,19 +90,17 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="20k particles")
     parser.add_argument("--worker", type=int, default=0, help=argparse.SUPPRESS)
-    parser.add_argument("--skin", type=float, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     n = 20_000 if args.quick else args.particles
     if args.worker:
-        print(json.dumps(worker(n, args.steps, args.repeats, args.skin)))
+        print(json.dumps(worker(n, args.steps, args.repeats)))
         return
     rows, results = [], []
     for threads in (1, 2):
         env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": "1"}
-        for skin in (None, 0.0):  # the default, then lists rebuilt every sub-step
-            extra = [] if skin is None else ["--skin", skin]
-            res = run_worker([__file__, "--worker", "1", "--particles", n, "--steps", args.steps,
-                              "--repeats", args.repeats, *extra], env=env)
+        pair = run_worker([__file__, "--worker", "1", "--particles", n, "--steps", args.steps,
+                           "--repeats", args.repeats], env=env)
+        for res in pair:
             results.append(res)
             rows.append([threads, res["neighbour_skin"], res["particles"], f"{res['particle_steps_per_s']:.3e}",
                          f"{res['particle_steps_per_s'] / TARGET[threads]:.2f}",

@@ -49,11 +49,12 @@ _PARTICLE_FIELDS = {
     "bxy": np.float64,
     "byy": np.float64,
     "sediment": np.float64,  # grain volume carried [m^3]; C = sediment / volume
-    "h_growth": np.float64,  # relative growth of h in the last force pass [-], >= 0
+    "h_growth": np.float64,  # relative change |dh| / h in the last force pass [-]
 }
 _CAP_STEPS = 8
 """Pair lists are built with room for this many force passes of each
-particle's last growth of h (at least 5 %)."""
+particle's last relative change of h (at least 5 %): thin particles with few
+neighbours jitter by several per cent a step."""
 _GEOMETRY = ("b", "bx", "by", "bxx", "bxy", "byy")
 
 
@@ -840,6 +841,8 @@ class ShallowWaterSPH(Component):
         if gone.any():
             self._removed += float(np.sum(st["volume"][gone]))
             self._sed.budget["removed"] += float(np.sum(st["sediment"][gone]))
+            if self._lists is not None and not self._lists.remove(gone, st.ids):
+                self._lists = None
             st.remove(gone)
             self._forces_valid = False
 
@@ -849,7 +852,7 @@ class ShallowWaterSPH(Component):
 
     def _smoothing_length_caps(self, h):
         """Caps of h [m] for new pair lists: room for :data:`_CAP_STEPS` more
-        force passes at each particle's last growth of h, at least 5 %."""
+        force passes at each particle's last relative change of h, at least 5 %."""
         room = np.maximum(1.05, 1.0 + _CAP_STEPS * self._store["h_growth"])
         return np.minimum(room * h, self._h_max)
 
@@ -890,7 +893,7 @@ class ShallowWaterSPH(Component):
             h_cap[capped] = np.minimum(1.5 * lists.h_cap[capped], self._h_max)
             lists = None
         self._lists = lists
-        st["h_growth"] = np.maximum(h / st["h"] - 1.0, 0.0)
+        st["h_growth"] = np.abs(h / st["h"] - 1.0)
         st["h"], st["depth"], st["omega"] = h, d, om
         geom = sample_bed(st["x"], st["y"], self._coef, self._x0, self._y0, self._dx, self._dy)
         for name, a in zip(_GEOMETRY, geom):

@@ -19,6 +19,10 @@ beyond round-off, except that a ghost across a face between ``R`` and
 ``(1 + s) R`` away may take part in the sum of a neighbour whose support reaches
 it (the image the neighbour ought to see). A skin of 0 rebuilds every step.
 
+Particles that leave at an outlet while the lists are kept lose their rows;
+their entries (and their ghosts) stay in the sorted arrays with no volume, so
+they add nothing to any sum and the others' lists stay valid (:meth:`remove`).
+
 The same cell lists serve the grid-output query between builds: a particle
 within ``R`` of a node now was within ``(1 + s/2) R`` of it at the build, inside
 the cells of side ``(1 + s) R`` the query visits.
@@ -53,6 +57,8 @@ def _move(spos, slots, x, y, x0, y0, gslots, gsrc, gflip, g0):
         spos[slots[k], 1] = y[k]
     for m in prange(gslots.shape[0]):
         s = gsrc[m]
+        if s < 0:  # the source has left: the ghost stays, with no volume
+            continue
         sx = -1.0 if gflip[m] & 1 else 1.0
         sy = -1.0 if gflip[m] & 2 else 1.0
         spos[gslots[m], 0] = g0[m, 0] + sx * (x[s] - x0[s])
@@ -124,6 +130,7 @@ class SurfacePairs:
         self._y0 = y[real].copy()
         self._allowance2 = (0.5 * skin * r_cap[real]) ** 2
         self._ids = None
+        self._index_slots()
 
     def adopt(self, ids):
         """Record the ids of the reordered particles the lists belong to."""
@@ -139,17 +146,47 @@ class SurfacePairs:
             and _within(x, y, self._x0, self._y0, self._allowance2)
         )
 
+    def remove(self, gone, ids):
+        """Drop the rows of the particles ``gone`` (bool over the rows) that
+        left the model; their sorted entries and ghosts stay, with no volume,
+        so that the lists stay valid for the others. ``ids`` are the particles'
+        ids before the removal. Returns False (the lists are then of no further
+        use) if the lists did not belong to those particles or none is left."""
+        keep = ~gone
+        if not (self._ids is not None and np.array_equal(ids, self._ids) and keep.any()):
+            return False
+        self.volume = self.volume.copy()
+        self.volume[self.slots[gone]] = 0.0
+        dead = gone[self.gsrc]
+        self.volume[self.gslots[dead]] = 0.0
+        new_row = np.cumsum(keep) - 1
+        self.gsrc = np.where(dead, -1, new_row[self.gsrc])
+        first, count, nbr = self.pairs
+        self.pairs = (first[keep], count[keep], nbr)
+        self.slots = self.slots[keep]
+        self.h_cap = self.h_cap[keep]
+        self._x0, self._y0, self._allowance2 = self._x0[keep], self._y0[keep], self._allowance2[keep]
+        self._ids = self._ids[keep]
+        self._index_slots()
+        return True
+
     def move(self, x, y):
         """Put the real particles (store order) at ``x, y`` and their ghosts at their images."""
         _move(self.search[0], self.slots, x, y, self._x0, self._y0, self.gslots, self.gsrc, self.gflip, self._g0)
 
     def combined(self, a, flip_bit=0):
         """Per-particle values ``a`` (store order) on the sorted real + ghost particles;
-        ``flip_bit`` (1: x, 2: y) negates the ghosts' values mirrored in that axis."""
-        out = np.empty(self.n_sorted)
-        out[self.slots] = a
-        g = a[self.gsrc]
+        ``flip_bit`` (1: x, 2: y) negates the ghosts' values mirrored in that axis.
+        Slots of particles that left (and their ghosts) take the first particle's
+        values: they have no volume, so their values only need to be harmless."""
+        out = a[self._row_of_slot]
         if flip_bit:
-            g = np.where(self.gflip & flip_bit, -g, g)
-        out[self.gslots] = g
+            out = np.where(self._flip_of_slot & flip_bit, -out, out)
         return out
+
+    def _index_slots(self):
+        self._row_of_slot = np.zeros(self.n_sorted, dtype=np.int64)
+        self._row_of_slot[self.slots] = np.arange(self.slots.size)
+        self._row_of_slot[self.gslots] = np.maximum(self.gsrc, 0)
+        self._flip_of_slot = np.zeros(self.n_sorted, dtype=np.int8)
+        self._flip_of_slot[self.gslots] = self.gflip

@@ -10,10 +10,16 @@ from landlab_sph.setups import closed_box, lattice
 from landlab_sph.walls import mirror_ghosts
 
 
-def dam_break(skin, shape=(24, 24), dx=0.5):
-    """A 4 m square of 1 m water in the corner of a closed flat box (walls on two
-    sides of the reservoir, a concave corner, a fast front)."""
-    grid = closed_box(shape, dx, (0.0, 0.0), lambda x, y: 0.02 * np.sin(x) * np.cos(y))
+def dam_break(skin, outlet=False):
+    """A 4 m square of 1 m water in the corner of a closed bumpy box (walls on two
+    sides of the reservoir, a concave corner, a fast front); with ``outlet`` the
+    box is 6.5 m long and its whole far edge is open, so particles leave (and no
+    wall ends inside the water: at a convex wall corner the ghosts of a kept
+    build, made at the build's positions, can differ from a fresh build's)."""
+    shape = (24, 14) if outlet else (24, 24)
+    grid = closed_box(shape, 0.5, (0.0, 0.0), lambda x, y: 0.02 * np.sin(x) * np.cos(y))
+    if outlet:
+        grid.status_at_node[grid.x_of_node == grid.x_of_node.max()] = 1  # FIXED_VALUE
     sph = ShallowWaterSPH(grid, mannings_n=0.02, neighbour_skin=skin)
     x, y = lattice(0.3, 4.3, 0.3, 4.3, 0.25)
     sph.add_particles(x, y, 1.0 * 0.25**2)
@@ -32,17 +38,15 @@ def listed_pairs(sph):
     lists, st = sph._lists, sph._store
     first, count, nbr = lists.pairs
     spos = lists.search[0]
-    source = np.empty(lists.n_sorted, dtype=np.int64)
-    flip = np.zeros(lists.n_sorted, dtype=np.int64)
-    source[lists.slots] = np.arange(len(st))
-    source[lists.gslots] = lists.gsrc
-    flip[lists.gslots] = lists.gflip
+    source = lists._row_of_slot  # row of each sorted entry (the source of a ghost)
+    flip = lists._flip_of_slot.astype(np.int64)
+    alive = lists.volume > 0.0  # entries of particles that left have no volume
     h = st["h"]
     out = []
     for k in range(len(st)):
         j = nbr[first[k] : first[k] + count[k]]
         r = np.hypot(spos[lists.slots[k], 0] - spos[j, 0], spos[lists.slots[k], 1] - spos[j, 1])
-        inside = r < SUPPORT * np.maximum(h[k], h[source[j]])
+        inside = (r < SUPPORT * np.maximum(h[k], h[source[j]])) & alive[j]
         out.append({(int(s), int(f)) for s, f in zip(source[j][inside], flip[j][inside])})
     return out
 
@@ -61,8 +65,9 @@ def brute_pairs(sph):
     return [{(int(s), int(f)) for s, f in zip(source[row], flip[row])} for row in inside]
 
 
-def test_kept_lists_hold_every_pair_of_the_current_positions():
-    sph = dam_break(skin=0.2)
+@pytest.mark.parametrize("outlet", [False, True], ids=["closed", "outlet"])
+def test_kept_lists_hold_every_pair_of_the_current_positions(outlet):
+    sph = dam_break(skin=0.2, outlet=outlet)
     builds = []
     for _ in range(4):
         sub_steps(sph, 1)  # one sub-step per call: a fresh build, then...
@@ -76,22 +81,35 @@ def test_kept_lists_hold_every_pair_of_the_current_positions():
     lists = sph._lists
     moved = np.hypot(sph._store["x"] - lists._x0, sph._store["y"] - lists._y0)
     assert moved.max() > 0.0
+    if outlet:  # particles left while the lists were kept
+        assert sph.water_budget["removed"] > 0.0 and lists.slots.size < lists.n_sorted - lists.gslots.size
 
 
-def test_results_do_not_depend_on_the_skin_beyond_round_off():
+@pytest.mark.parametrize("outlet", [False, True], ids=["closed", "outlet"])
+def test_results_do_not_depend_on_the_skin_beyond_round_off(outlet):
     """A dam break against two walls and a concave corner on a bumpy bed: the
-    ghosts of the skinned build are a superset whose extra images lie outside
-    every support here, so the trajectories agree to round-off."""
-    a, b = dam_break(skin=0.0), dam_break(skin=0.3)
-    for _ in range(4):
+    trajectories with kept lists and with lists rebuilt every sub-step agree to
+    round-off. With an outlet, particles leave while the lists are kept; the
+    thin water left near the walls then has supports that reach mirror images
+    the skinned build made (faces between R and (1 + s) R of their source) and a
+    build without skin lacks, so there the agreement is to 1e-4 of the particle
+    spacing (measured: 4e-6 m after 60 sub-steps) and the same particles leave."""
+    a, b = dam_break(skin=0.0, outlet=outlet), dam_break(skin=0.3, outlet=outlet)
+    for _ in range(6):
         sub_steps(a, 10)
         sub_steps(b, 10)
-    oa, ob = np.argsort(a._store.ids), np.argsort(b._store.ids)
     assert a._store["x"].max() > 5.0  # the front has left the reservoir
+    assert a.number_of_particles == b.number_of_particles
+    assert np.array_equal(np.sort(a._store.ids), np.sort(b._store.ids))
+    oa, ob = np.argsort(a._store.ids), np.argsort(b._store.ids)
     for name in ("x", "y", "vx", "vy", "h", "depth"):
         scale = np.abs(a._store[name]).max()
-        np.testing.assert_allclose(b._store[name][ob], a._store[name][oa], rtol=0, atol=1e-11 * scale, err_msg=name)
-    assert a.water_budget == b.water_budget
+        atol = (1e-4 * 0.25 / 5.0 if outlet else 1e-11) * scale  # positions up to 5 m
+        np.testing.assert_allclose(b._store[name][ob], a._store[name][oa], rtol=0, atol=atol, err_msg=name)
+    ba, bb = a.water_budget, b.water_budget
+    for key in ba:
+        assert bb[key] == pytest.approx(ba[key], rel=1e-12, abs=1e-12 * ba["added"]), key
+    assert (ba["removed"] > 0.0) == outlet
 
 
 @pytest.mark.parametrize("skin", [-0.1, np.nan, np.inf])
