@@ -715,11 +715,15 @@ class ShallowWaterSPH(Component):
     def _set_state(self, ds):
         attrs = ds.attrs
         saved = {name[len("particle__"):] for name in ds.data_vars if name.startswith("particle__")} - {"id"}
-        missing = sorted(set(self._store.fields) - saved)
+        missing = sorted(set(self._store.fields) - saved - {"h_growth"})
         if missing:
             raise ValueError(f"path: the saved state has no particle column(s) {missing}")
         names = list(self._store.fields) + sorted(saved - set(self._store.fields))
-        columns = {name: ds[f"particle__{name}"].values for name in names}
+        n_saved = ds.sizes.get("particle", 0)
+        # h_growth (added in 0.1.0's pair lists) only sizes the lists' caps: 0 in older states
+        columns = {
+            name: ds[f"particle__{name}"].values if name in saved else np.zeros(n_saved) for name in names
+        }
         store = ParticleStore({name: (a.dtype, a.shape[1:]) for name, a in columns.items()})
         if ds.sizes.get("particle", 0):
             store.add(**columns)

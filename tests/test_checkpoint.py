@@ -128,3 +128,23 @@ def test_changed_status_and_foreign_files_are_refused(tmp_path):
     xr.Dataset({"a": ("x", [1.0])}).to_netcdf(tmp_path / "other.nc")
     with pytest.raises(ValueError, match="is not a saved ShallowWaterSPH state"):
         ShallowWaterSPH.from_state(valley(), tmp_path / "other.nc")
+
+
+def test_a_state_from_before_the_kept_pair_lists_loads(tmp_path):
+    """States written before ``h_growth`` existed (it only sizes the pair lists'
+    caps) load with it 0, and then continue like the run they came from, up to
+    the caps' effect on when the lists are rebuilt (round-off)."""
+    sph = ShallowWaterSPH(valley(), **PARAMS)
+    drive(sph, STEPS[:3])
+    sph.save_state(tmp_path / "new.nc")
+    with xr.open_dataset(tmp_path / "new.nc") as ds:
+        ds.load().drop_vars("particle__h_growth").to_netcdf(tmp_path / "old.nc")
+    old = ShallowWaterSPH.from_state(valley(), tmp_path / "old.nc")
+    new = ShallowWaterSPH.from_state(valley(), tmp_path / "new.nc")
+    assert np.all(old._store["h_growth"] == 0.0) and np.any(new._store["h_growth"] > 0.0)
+    for sph in (old, new):
+        drive(sph, STEPS[3:5])
+    assert old.water_budget == pytest.approx(new.water_budget, rel=1e-12, abs=1e-12 * new.water_budget["added"])
+    assert np.array_equal(np.sort(old._store.ids), np.sort(new._store.ids))
+    a, b = np.argsort(old._store.ids), np.argsort(new._store.ids)
+    np.testing.assert_allclose(old._store["x"][a], new._store["x"][b], rtol=0, atol=1e-9 * np.ptp(new._store["x"]))
