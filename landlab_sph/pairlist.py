@@ -7,17 +7,20 @@ candidates per bulk particle. :func:`build_search` sorts the particles into
 *levels* by search radius instead: level 0 holds the radii up to ``base``
 (about the median), level k those in :math:`(b f^{k-1}, b f^k]` with
 :math:`b` = ``base`` and :math:`f` = :data:`LEVEL_FACTOR`, and each level has
-its own cell list with cells of its largest radius. A bulk particle then tests
-the 3 x 3 cells of its own size (about 9 R^2 of candidate area for pi R^2 of
-pairs) plus the few particles of the other levels nearby.
+its own cell list with cells of half its largest radius
+(:data:`CELLS_PER_RADIUS`). A bulk particle then tests the 5 x 5 cells around
+its own (about 6.25 R^2 of candidate area for pi R^2 of pairs) plus the few
+particles of the other levels nearby.
 
 A query point q with radius R_q (a particle, or a grid node with R_q = 0)
 pairs with particle j when :math:`|x_q - x_j| < \max(R_q, R_j)`, the symmetric
-(gather-scatter) criterion. In level k (cells of side :math:`S_k \ge R_j`) the
-candidates are within :math:`\max(R_q, S_k)`, so the query visits
-:math:`\lceil \max(R_q, S_k) / S_k \rceil` cells each way; every particle is
+(gather-scatter) criterion. In level k (largest radius :math:`R_k \ge R_j`,
+cells of side :math:`S_k \ge R_k / C`) the candidates are within
+:math:`\max(R_q, R_k)`, so the query visits
+:math:`\lceil \max(R_q, R_k) / S_k \rceil` cells each way; every particle is
 in exactly one level, so each pair is found exactly once, by the same test in
-every level.
+every level. (Measured on the 100k dam break: two cells per radius build the
+lists 8 % faster than one, three no faster.)
 
 :func:`query_pairs` returns lists ``first, count, nbr``: the pairs of query
 k are ``nbr[first[k]:first[k] + count[k]]`` (indices into the *sorted*
@@ -45,6 +48,11 @@ __all__ = ["build_search", "query_pairs", "LEVEL_FACTOR"]
 LEVEL_FACTOR = 1.5
 """Ratio of the largest radii of consecutive levels."""
 
+CELLS_PER_RADIUS = 2
+"""Cells per largest radius of a level: a query visits (2 C + 1)^2 cells of side
+R / C, (2 + 1 / C)^2 R^2 of candidate area for the pi R^2 of its pairs (9 R^2 with
+one cell per radius, 6.25 R^2 with two)."""
+
 
 def build_search(pos, radius, base=None):
     """Sort particles into levels by search radius, and each level by cell.
@@ -65,9 +73,9 @@ def build_search(pos, radius, base=None):
         The sort of the particles by level, then by cell. The search refers to
         the sorted particles ``pos[order]``.
     search : tuple
-        ``(spos, srad2, origin, size, shape, start_at, start)``: the sorted
-        positions and squared radii, and per level the cell
-        list's origin (k, 2), cell side (k,), shape (k, 2) and where its cell
+        ``(spos, srad2, origin, size, level_radius, shape, start_at, start)``:
+        the sorted positions and squared radii, and per level the cell
+        list's origin (k, 2), cell side (k,), largest radius (k,), shape (k, 2) and where its cell
         starts begin in ``start`` (k + 1,); ``start`` holds the cell starts of
         all levels as indices into the sorted particles.
     """
@@ -94,14 +102,15 @@ def build_search(pos, radius, base=None):
     n_levels = int(level.max()) + 1 if n else 1
     origin = np.zeros((n_levels, 2))
     size = np.ones(n_levels)
+    level_radius = np.ones(n_levels)
     shape = np.ones((n_levels, 2), dtype=np.int64)
     start_at = np.zeros(n_levels + 1, dtype=np.int64)
     order_parts, start_parts = [], []
     offset = 0
     for k in range(n_levels):
         members = np.flatnonzero(level == k)
-        cell = base * LEVEL_FACTOR**k * (1.0 + 1e-9)  # rounding in the binning never splits neighbours
-        k_order, (k_origin, k_size, k_shape, k_start) = build_cells(pos[members], cell)
+        level_radius[k] = base * LEVEL_FACTOR**k * (1.0 + 1e-9)  # rounding in the binning never splits neighbours
+        k_order, (k_origin, k_size, k_shape, k_start) = build_cells(pos[members], level_radius[k] / CELLS_PER_RADIUS)
         order_parts.append(members[k_order])
         start_parts.append(k_start + offset)
         origin[k], size[k], shape[k] = k_origin, k_size, k_shape
@@ -110,7 +119,7 @@ def build_search(pos, radius, base=None):
     order = np.concatenate(order_parts)
     start = np.concatenate(start_parts)
     spos = pos[order]
-    return order, (spos, radius[order] ** 2, origin, size, shape, start_at, start)
+    return order, (spos, radius[order] ** 2, origin, size, level_radius, shape, start_at, start)
 
 
 @jit
@@ -125,7 +134,7 @@ def _span(coord, origin, size, n, reach):
 
 
 @jit
-def _visit(qx, qy, rq, spos, srad2, origin, size, shape, start_at, start, nbr, k0, write):
+def _visit(qx, qy, rq, spos, srad2, origin, size, level_radius, shape, start_at, start, nbr, k0, write):
     """Pairs of one query point; written at ``k0`` if ``write``, else only
     the number of candidates (an upper bound, no distance tests) is returned.
 
@@ -137,8 +146,8 @@ def _visit(qx, qy, rq, spos, srad2, origin, size, shape, start_at, start, nbr, k
     k = k0
     rq2 = rq * rq
     for level in range(size.shape[0]):
-        s = size[level]
-        reach = max(int(math.ceil(rq / s)), 1)
+        s = size[level]  # >= level_radius / CELLS_PER_RADIUS (build_cells may have grown it)
+        reach = max(int(math.ceil(max(rq, level_radius[level]) / s)), 1)
         ix0, ix1 = _span(qx, origin[level, 0], s, shape[level, 0], reach)
         iy0, iy1 = _span(qy, origin[level, 1], s, shape[level, 1], reach)
         nx = shape[level, 0]
@@ -158,19 +167,19 @@ def _visit(qx, qy, rq, spos, srad2, origin, size, shape, start_at, start, nbr, k
 
 
 @pjit
-def _query(qpos, qrad, spos, srad2, origin, size, shape, start_at, start):
+def _query(qpos, qrad, spos, srad2, origin, size, level_radius, shape, start_at, start):
     m = qpos.shape[0]
     bound = np.zeros(m + 1, dtype=np.int64)
     count = np.zeros(m, dtype=np.int64)
     no_int = np.zeros(0, dtype=np.int32)
     for q in prange(m):  # cheap: candidates per query from the cell starts only
-        bound[q + 1] = _visit(qpos[q, 0], qpos[q, 1], qrad[q], spos, srad2, origin, size, shape, start_at, start,
-                              no_int, 0, False)
+        bound[q + 1] = _visit(qpos[q, 0], qpos[q, 1], qrad[q], spos, srad2, origin, size, level_radius, shape, start_at,
+                              start, no_int, 0, False)
     offset = np.cumsum(bound)
     nbr = np.empty(offset[-1], dtype=np.int32)
     for q in prange(m):
-        count[q] = _visit(qpos[q, 0], qpos[q, 1], qrad[q], spos, srad2, origin, size, shape, start_at, start,
-                          nbr, offset[q], True)
+        count[q] = _visit(qpos[q, 0], qpos[q, 1], qrad[q], spos, srad2, origin, size, level_radius, shape,
+                          start_at, start, nbr, offset[q], True)
     return offset[:-1].copy(), count, nbr
 
 
