@@ -17,7 +17,7 @@ from landlab_sph.pairlist import query_pairs
 from landlab_sph.particles import ParticleStore
 from landlab_sph.runoff import RunoffSource
 from landlab_sph.swe import (
-    PAIR_DATA,
+    pair_table,
     accelerations,
     apply_friction,
     energy,
@@ -903,18 +903,11 @@ class ShallowWaterSPH(Component):
         for name, a in zip(_GEOMETRY, geom):
             st[name] = a
 
-        combined = lists.combined
-        j2 = 1.0 + st["bx"] ** 2 + st["by"] ** 2
-        H = combined(h)
-        columns = {
-            "x": spos[:, 0], "y": spos[:, 1], "vx": combined(st["vx"], 1), "vy": combined(st["vy"], 2),
-            "volume": lists.volume, "h": H, "inv_h": 1.0 / H, "pterm": combined(self._g / (2.0 * j2 * om * h**4)),
-            "cs": combined(np.sqrt(self._g * d / j2)), "depth": combined(d),
-        }
-        data = np.column_stack([columns[name] for name in PAIR_DATA])
+        data = pair_table(lists.row_of_slot, lists.flip_of_slot, spos, lists.volume, h, st["vx"], st["vy"], om, d,
+                          st["bx"], st["by"], self._g)
         fx, fy = pair_forces(*lists.pairs, lists.slots, data, self._alpha, self._kind)
         st["fx"], st["fy"] = fx, fy
-        self._sorted = (lists.search, lists.volume, H, combined)
+        self._sorted = (lists.search, lists.volume, data[:, 5].copy(), lists.combined)
         self._pairs = (lists.pairs, lists.slots, lists.n_sorted)  # for the sediment pass
         self._forces_valid = True
 

@@ -53,6 +53,7 @@ from landlab_sph.kernels import SUPPORT, kernel_dwdh, kernel_f, kernel_w
 __all__ = [
     "solve_smoothing_length",
     "pair_forces",
+    "pair_table",
     "accelerations",
     "apply_friction",
     "energy",
@@ -134,7 +135,40 @@ def solve_smoothing_length(first, count, nbr, rows, x, y, vol, h_guess, h_cap, e
 
 PAIR_DATA = ("x", "y", "vx", "vy", "volume", "h", "inv_h", "pterm", "cs", "depth")
 """Columns of the per-particle table :func:`pair_forces` reads (one row per
-sorted particle, so that a neighbour's data is one contiguous read)."""
+sorted particle, so that a neighbour's data is one contiguous read), written
+by :func:`pair_table`."""
+
+
+@pjit
+def pair_table(row_of_slot, flip_of_slot, spos, volume, h, vx, vy, omega, depth, bx, by, g):
+    r"""The (n_sorted, 10) table of :data:`PAIR_DATA` for :func:`pair_forces`.
+
+    Slot s of the sorted particles (real and ghost) takes the values of
+    particle ``row_of_slot[s]`` (per-particle arrays ``h, vx, vy, omega, depth,
+    bx, by``), with the velocity components of a mirror ghost reversed where
+    ``flip_of_slot[s]`` has bit 0 (x) or bit 1 (y); ``spos`` and ``volume`` are
+    already sorted. ``pterm`` = :math:`g / (2 J^2 \Omega h^4)`, ``cs`` =
+    :math:`\sqrt{g d} / J`.
+    """
+    m = row_of_slot.shape[0]
+    out = np.empty((m, 10))
+    for s in prange(m):
+        k = row_of_slot[s]
+        f = flip_of_slot[s]
+        hk = h[k]
+        j2 = 1.0 + bx[k] * bx[k] + by[k] * by[k]
+        h2 = hk * hk
+        out[s, 0] = spos[s, 0]
+        out[s, 1] = spos[s, 1]
+        out[s, 2] = -vx[k] if f & 1 else vx[k]
+        out[s, 3] = -vy[k] if f & 2 else vy[k]
+        out[s, 4] = volume[s]
+        out[s, 5] = hk
+        out[s, 6] = 1.0 / hk
+        out[s, 7] = g / (2.0 * j2 * omega[k] * (h2 * h2))
+        out[s, 8] = math.sqrt(g * depth[k] / j2)
+        out[s, 9] = depth[k]
+    return out
 
 
 @pjit

@@ -100,6 +100,10 @@ class SurfacePairs:
         Volumes of the sorted particles [m^3].
     n_sorted : int
         Real particles plus ghosts.
+    row_of_slot, flip_of_slot : ndarray
+        For each sorted slot, the row (store index) whose values it takes and
+        which velocity components it reverses (a ghost's mirror axes; bit 0: x,
+        bit 1: y). Slots of particles that left take row 0 (they have no volume).
     """
 
     def __init__(self, x, y, h_cap, volume, skin, walls):
@@ -179,14 +183,14 @@ class SurfacePairs:
         ``flip_bit`` (1: x, 2: y) negates the ghosts' values mirrored in that axis.
         Slots of particles that left (and their ghosts) take the first particle's
         values: they have no volume, so their values only need to be harmless."""
-        out = a[self._row_of_slot]
+        out = a[self.row_of_slot]
         if flip_bit:
-            out = np.where(self._flip_of_slot & flip_bit, -out, out)
+            out = np.where(self.flip_of_slot & flip_bit, -out, out)
         return out
 
     def _index_slots(self):
-        self._row_of_slot = np.zeros(self.n_sorted, dtype=np.int64)
-        self._row_of_slot[self.slots] = np.arange(self.slots.size)
-        self._row_of_slot[self.gslots] = np.maximum(self.gsrc, 0)
-        self._flip_of_slot = np.zeros(self.n_sorted, dtype=np.int8)
-        self._flip_of_slot[self.gslots] = self.gflip
+        self.row_of_slot = np.zeros(self.n_sorted, dtype=np.int64)
+        self.row_of_slot[self.slots] = np.arange(self.slots.size)
+        self.row_of_slot[self.gslots] = np.maximum(self.gsrc, 0)
+        self.flip_of_slot = np.zeros(self.n_sorted, dtype=np.int8)
+        self.flip_of_slot[self.gslots] = self.gflip

@@ -38,8 +38,8 @@ def listed_pairs(sph):
     lists, st = sph._lists, sph._store
     first, count, nbr = lists.pairs
     spos = lists.search[0]
-    source = lists._row_of_slot  # row of each sorted entry (the source of a ghost)
-    flip = lists._flip_of_slot.astype(np.int64)
+    source = lists.row_of_slot  # row of each sorted entry (the source of a ghost)
+    flip = lists.flip_of_slot.astype(np.int64)
     alive = lists.volume > 0.0  # entries of particles that left have no volume
     h = st["h"]
     out = []
@@ -117,3 +117,28 @@ def test_a_bad_skin_is_refused(skin):
     grid = closed_box((6, 6), 1.0, (0.0, 0.0), lambda x, y: 0.0 * x)
     with pytest.raises(ValueError, match="neighbour_skin"):
         ShallowWaterSPH(grid, neighbour_skin=skin)
+
+
+def test_pair_table_matches_its_definition():
+    """The fused table of pair_forces' columns against the columns built one by
+    one from the per-particle arrays (ghosts take their source's values, with
+    the mirrored velocity components reversed)."""
+    from landlab_sph.swe import PAIR_DATA, pair_table
+
+    sph = dam_break(skin=0.25)
+    sub_steps(sph, 5)
+    st, lists = sph._store, sph._lists
+    g = sph._g
+    data = pair_table(lists.row_of_slot, lists.flip_of_slot, lists.search[0], lists.volume, st["h"], st["vx"],
+                      st["vy"], st["omega"], st["depth"], st["bx"], st["by"], g)
+    c = lists.combined
+    j2 = 1.0 + st["bx"] ** 2 + st["by"] ** 2
+    h = c(st["h"])
+    ref = {
+        "x": lists.search[0][:, 0], "y": lists.search[0][:, 1], "vx": c(st["vx"], 1), "vy": c(st["vy"], 2),
+        "volume": lists.volume, "h": h, "inv_h": 1.0 / h, "pterm": c(g / (2.0 * j2 * st["omega"] * st["h"] ** 4)),
+        "cs": c(np.sqrt(g * st["depth"] / j2)), "depth": c(st["depth"]),
+    }
+    assert lists.gslots.size > 0 and np.any(lists.flip_of_slot == 3)  # ghosts, corner ones too
+    for k, name in enumerate(PAIR_DATA):
+        np.testing.assert_allclose(data[:, k], ref[name], rtol=1e-14, atol=0, err_msg=name)
