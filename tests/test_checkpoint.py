@@ -132,8 +132,9 @@ def test_changed_status_and_foreign_files_are_refused(tmp_path):
 
 def test_a_state_from_before_the_kept_pair_lists_loads(tmp_path):
     """States written before ``h_growth`` existed (it only sizes the pair lists'
-    caps) load with it 0, and then continue like the run they came from, up to
-    the caps' effect on when the lists are rebuilt (round-off)."""
+    caps and Newton's first guess) load with it 0, and then continue like the
+    run they came from, up to when the lists are rebuilt and where Newton stops
+    (round-off and the solve's tolerance)."""
     sph = ShallowWaterSPH(valley(), **PARAMS)
     drive(sph, STEPS[:3])
     sph.save_state(tmp_path / "new.nc")
@@ -141,7 +142,7 @@ def test_a_state_from_before_the_kept_pair_lists_loads(tmp_path):
         ds.load().drop_vars("particle__h_growth").to_netcdf(tmp_path / "old.nc")
     old = ShallowWaterSPH.from_state(valley(), tmp_path / "old.nc")
     new = ShallowWaterSPH.from_state(valley(), tmp_path / "new.nc")
-    assert np.all(old._store["h_growth"] == 0.0) and np.any(new._store["h_growth"] > 0.0)
+    assert np.all(old._store["h_growth"] == 0.0) and np.any(new._store["h_growth"] != 0.0)
     for sph in (old, new):
         drive(sph, STEPS[3:5])
     assert old.water_budget == pytest.approx(new.water_budget, rel=1e-12, abs=1e-12 * new.water_budget["added"])
