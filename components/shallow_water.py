@@ -149,8 +149,10 @@ class ShallowWaterSPH(Component):
         Relative skin s >= 0 of the pair lists' search radius: the lists are
         kept until a particle has moved by s times its support radius / 2
         (:mod:`landlab_sph.swe_pairs`); 0 rebuilds them every sub-step. The
-        results do not depend on it beyond round-off (and images across walls
-        that a thin neighbour's support reaches).
+        results do not depend on it beyond round-off, except near walls: a
+        kept build's mirror images (made for faces within the skinned radius,
+        at the build's positions) can differ from a fresh build's where a thin
+        neighbour's support reaches them or a wall ends inside the water.
     gravity : float, optional
         Gravitational acceleration [m/s^2].
     erosion_coefficient : float, optional
