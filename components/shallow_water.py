@@ -888,9 +888,8 @@ class ShallowWaterSPH(Component):
             if lists is None:
                 if h_cap is None:
                     h_cap = self._smoothing_length_caps(st["h"])
-                lists = SurfacePairs(st["x"], st["y"], h_cap, st["volume"], self._skin, self._walls)
+                lists = SurfacePairs(st["x"], st["y"], h_cap, st["volume"], st.ids, self._skin, self._walls)
                 st.reorder(lists.real)  # real particles in cell order (locality); ghosts follow
-                lists.adopt(st.ids)
                 guess = guess[lists.real]
             spos = lists.search[0]
             h, d, om, _ = solve_smoothing_length(

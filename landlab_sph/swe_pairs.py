@@ -77,6 +77,8 @@ class SurfacePairs:
         must be rebuilt [m].
     volume : ndarray
         Particle volumes [m^3].
+    ids : ndarray
+        Particle ids (the lists belong to these particles, see :meth:`valid_for`).
     skin : float
         Relative skin ``s`` >= 0 of the search radius.
     walls : tuple
@@ -106,7 +108,7 @@ class SurfacePairs:
         bit 1: y). Slots of particles that left take row 0 (they have no volume).
     """
 
-    def __init__(self, x, y, h_cap, volume, skin, walls):
+    def __init__(self, x, y, h_cap, volume, ids, skin, walls):
         n = x.size
         r_cap = SUPPORT * h_cap
         radius = (1.0 + skin) * r_cap
@@ -133,22 +135,16 @@ class SurfacePairs:
         self._x0 = x[real].copy()
         self._y0 = y[real].copy()
         self._allowance2 = (0.5 * skin * r_cap[real]) ** 2
-        self._ids = None
+        self._ids = ids[real].copy()  # in the caller's new (cell) order
         self._index_slots()
 
-    def adopt(self, ids):
-        """Record the ids of the reordered particles the lists belong to."""
-        self._ids = np.array(ids)
+    def _belong_to(self, ids):
+        return ids.shape == self._ids.shape and np.array_equal(ids, self._ids)
 
     def valid_for(self, ids, x, y):
         """Whether the lists still hold every pair of particles ``ids`` at ``x, y``
         (the caller checks the smoothing-length caps after its solve)."""
-        return (
-            self._ids is not None
-            and ids.shape == self._ids.shape
-            and np.array_equal(ids, self._ids)
-            and _within(x, y, self._x0, self._y0, self._allowance2)
-        )
+        return self._belong_to(ids) and _within(x, y, self._x0, self._y0, self._allowance2)
 
     def remove(self, gone, ids):
         """Drop the rows of the particles ``gone`` (bool over the rows) that
@@ -157,7 +153,7 @@ class SurfacePairs:
         ids before the removal. Returns False (the lists are then of no further
         use) if the lists did not belong to those particles or none is left."""
         keep = ~gone
-        if not (self._ids is not None and np.array_equal(ids, self._ids) and keep.any()):
+        if not (self._belong_to(ids) and keep.any()):
             return False
         self.volume = self.volume.copy()
         self.volume[self.slots[gone]] = 0.0
