@@ -122,6 +122,7 @@ SPH_NUMERICS = {
     "bed_change_fraction": 0.1,  # of the water depth per CFL step
     "piece": 120.0,  # s, hydrodynamic time per run_one_step
     "spin_up": 600.0,  # s, water-only SPH from the Manning state before the run
+    "bed_exchange": "footprint",  # particles are wider than a cell: share over the kernel footprint
 }
 
 
@@ -246,7 +247,7 @@ def run_sph(shape, years, years_per_storm, seed=1, numerics=None, progress=None)
         erosion_coefficient=SCENE["erosion_coefficient"], settling_velocity=SCENE["settling_velocity"],
         critical_shear_stress=SCENE["critical_shear_stress"], porosity=SCENE["porosity"],
         morphological_factor=largest,
-        bed_change_fraction=num["bed_change_fraction"],
+        bed_change_fraction=num["bed_change_fraction"], bed_exchange=num["bed_exchange"],
         channel_area_threshold=channel_area(), runoff_particle_volume=num["particle_volume"], runoff_seed=seed,
     )
     diffuser = LinearDiffuser(grid, linear_diffusivity=SCENE["hillslope_diffusivity"])
@@ -467,6 +468,7 @@ def main():
     parser.add_argument("--years", type=float, default=2000.0)
     parser.add_argument("--years-per-storm", type=float, default=100.0)
     parser.add_argument("--particle-volume", type=float, default=SPH_NUMERICS["particle_volume"], help="m^3")
+    parser.add_argument("--bed-exchange", choices=("node", "footprint"), default=SPH_NUMERICS["bed_exchange"])
     parser.add_argument("--quick", action="store_true", help="20 x 20 grid, 200 years")
     args = parser.parse_args()
     shape, years = (tuple(args.shape), args.years) if not args.quick else ((20, 20), 200.0)
@@ -482,7 +484,7 @@ def main():
               flush=True)
 
     grid_sph, sph, wall_sph, years, record = run_sph(
-        shape, years, args.years_per_storm, numerics={"particle_volume": args.particle_volume}, progress=progress,
+        shape, years, args.years_per_storm, numerics={"particle_volume": args.particle_volume, "bed_exchange": args.bed_exchange}, progress=progress,
     )
     results = {"ShallowWaterSPH": (grid_sph, wall_sph)}
     climate = realized_climate(record)  # the comparators get the storms the SPH drew

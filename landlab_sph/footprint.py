@@ -38,8 +38,12 @@ __all__ = ["footprint", "share", "kept_fraction", "share_limited", "node_mean"]
 
 
 @pjit
-def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind):
+def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind, nearest=False):
     r"""The open nodes within reach of each particle and their weights.
+
+    With ``nearest``, each particle's footprint is one node, the nearest open
+    node in reach (the node under the particle unless that is a wall or an
+    outlet), with weight 1: all of its exchange goes there.
 
     Parameters
     ----------
@@ -53,6 +57,8 @@ def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind):
         Nodes per row and rows.
     kind : int
         Kernel code (:func:`landlab_sph.kernels.kernel_code`).
+    nearest : bool
+        One node per particle (weight 1) instead of the kernel footprint.
 
     Returns
     -------
@@ -86,17 +92,29 @@ def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind):
         ell = max(h[i], floor)
         k = first[i]
         total = 0.0
+        closest = np.inf
         for jj in range(box[i, 2], box[i, 3] + 1):
             for ii in range(box[i, 0], box[i, 1] + 1):
                 m = jj * nx + ii
                 if not open_node[m]:
                     continue
-                w = kernel_w(kind, math.hypot(x[i] - (x0 + ii * dx), y[i] - (y0 + jj * dy)), ell, 2)
-                if w > 0.0:
+                r = math.hypot(x[i] - (x0 + ii * dx), y[i] - (y0 + jj * dy))
+                w = kernel_w(kind, r, ell, 2)
+                if w <= 0.0:
+                    continue
+                if not nearest:
                     node[k] = m
                     kernel[k] = w
                     total += w
                     k += 1
+                elif r < closest:  # the one entry is the closest so far
+                    closest = r
+                    node[k] = m
+                    kernel[k] = w
+                    total = w
+        if nearest and total > 0.0:
+            weight[k] = 1.0
+            k += 1
         if total == 0.0:  # no open node in reach (a particle against walls): the nearest
             ii = min(max(int(math.floor((x[i] - x0) / dx + 0.5)), 0), nx - 1)
             jj = min(max(int(math.floor((y[i] - y0) / dy + 0.5)), 0), ny - 1)
@@ -104,7 +122,7 @@ def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind):
             kernel[k] = 1e-300  # counts in node means only where nothing else reaches
             weight[k] = 1.0
             k += 1
-        else:
+        elif not nearest:
             for p in range(first[i], k):
                 weight[p] = kernel[p] / total
         end[i] = k

@@ -29,8 +29,9 @@ them to columns of water:
   limited so that C never exceeds ``c_max`` (no clipping: the limited erosion
   is simply not taken from the bed). The equilibrium is
   :math:`C = J_e / (\beta v_s)`. The bed side of each particle's exchange
-  is shared among the nodes of its kernel footprint
-  (:mod:`landlab_sph.footprint`) and multiplied by the step's morphological
+  goes to the node under it (``bed_exchange="node"``) or is shared among the
+  nodes of its kernel footprint (``"footprint"``; :mod:`landlab_sph.footprint`)
+  and is multiplied by the step's morphological
   factor (fixed, or adaptive within a bed change per step of a fraction of
   the depth: :class:`SuspendedSediment`);
 * horizontal diffusion of C in the column, :math:`\partial_t (dC) =
@@ -138,6 +139,9 @@ class SedimentParameters:
         every node (an adaptive morphological factor).
     near_bed_factor : float
         beta = C_b / C >= 1, near-bed over depth-averaged concentration.
+    bed_exchange : {"node", "footprint"}
+        Where a particle's erosion and deposition act: all on the node under
+        it, or shared over its kernel footprint (:mod:`landlab_sph.footprint`).
     g : float
         Gravitational acceleration [m/s^2].
 
@@ -148,7 +152,7 @@ class SedimentParameters:
     def __init__(
         self, *, erosion_coefficient, critical_shear_stress, erosion_exponent, grain_size, sediment_density,
         settling_velocity, sediment_diffusivity, porosity, morphological_factor, bed_change_fraction,
-        near_bed_factor, g,
+        near_bed_factor, bed_exchange, g,
     ):
         # no defaults here: the component's signature is the one place they live
         self.k_e = _number("erosion_coefficient", erosion_coefficient, 0.0)
@@ -163,6 +167,9 @@ class SedimentParameters:
                 "bed_change_fraction", bed_change_fraction, 0.0, 1.0, low_open=True, high_open=True
             )
         self.beta = _number("near_bed_factor", near_bed_factor, 1.0)
+        if bed_exchange not in ("node", "footprint"):
+            raise ValueError(f'bed_exchange: expected "node" or "footprint", got {bed_exchange!r}')
+        self.bed_exchange = bed_exchange
         self.diffusivity = _number("sediment_diffusivity", sediment_diffusivity, 0.0)
         if critical_shear_stress is not None:
             self.tau_c = _number("critical_shear_stress", critical_shear_stress, 0.0)
@@ -313,8 +320,9 @@ class SuspendedSediment:
     hydrodynamic, unscaled volumes, which close to round-off; and ``bed``, the
     grain volume the bed gained, morphologically scaled) and the bed grain
     volume each node has given and received since the bed was last updated.
-    Each particle's exchange is shared among the open nodes of its kernel
-    footprint (:mod:`landlab_sph.footprint`). A step of length dt with
+    Each particle's exchange goes to the open node under it, or is shared
+    among the open nodes of its kernel footprint (``params.bed_exchange``;
+    :mod:`landlab_sph.footprint`). A step of length dt with
     exchange :math:`\Delta V` (deposited - eroded) at a node changes its bed by
 
     .. math:: \Delta z = M_s \Delta V / ((1 - \phi) A_{cell})
@@ -388,14 +396,14 @@ class SuspendedSediment:
         over the ``n_sorted`` sorted particles (real ones at ``slots``).
         ``soil`` (node array [m] or None) limits erosion to the soil present
         (at the largest factor, so a step with a smaller one erodes less than
-        the soil could give). Each particle's exchange is shared by its
-        footprint's open nodes.
+        the soil could give). Each particle's exchange goes to its node or
+        its footprint's open nodes.
         """
         p = self.params
         depth, volume = st["depth"], st["volume"]
         if p.diffusivity > 0.0 and len(st) > 1:
             self._diffuse(st, pairs, slots, n_sorted, kind, dt)
-        fp = footprint(st["x"], st["y"], st["h"], self.open_node, *self._geometry, kind)
+        fp = footprint(st["x"], st["y"], st["h"], self.open_node, *self._geometry, kind, p.bed_exchange == "node")
         n_nodes = self.node_eroded.size
         scale = None
         if p.k_e > 0.0:

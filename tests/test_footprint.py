@@ -81,3 +81,27 @@ def test_sharing_conserves_and_limits_exactly():
     reached = k_ref.sum(axis=0) > 0.0
     np.testing.assert_allclose(mean[reached], (depth @ k_ref)[reached] / k_ref.sum(axis=0)[reached], rtol=1e-12)
     assert np.all(mean[~reached] == 0.0)
+
+
+def test_nearest_mode_gives_everything_to_the_node_under_the_particle():
+    """``nearest``: one entry per particle, weight 1, at the closest open node
+    (the node under it; the closest open one when that is a wall)."""
+    x, y, h, open_node = particles(seed=3)
+    fp = footprint(x, y, h, open_node, X0, Y0, DX, DY, NX, NY, WENDLAND, True)
+    first, end, node, weight, kernel = fp
+    assert np.all(end - first == 1)
+    xn = X0 + DX * (np.arange(NX * NY) % NX)
+    yn = Y0 + DY * (np.arange(NX * NY) // NX)
+    r = np.hypot(x[:, None] - xn[None, :], y[:, None] - yn[None, :])
+    r[:, ~open_node] = np.inf
+    np.testing.assert_array_equal(node[first], np.argmin(r, axis=1))
+    assert np.all(weight[first] == 1.0)
+    _, k_ref = reference(x, y, h, open_node)
+    np.testing.assert_allclose(kernel[first], k_ref[np.arange(x.size), node[first]], rtol=1e-12)
+    under = np.round((x - X0) / DX) + NX * np.round((y - Y0) / DY)
+    on_open = open_node[under.astype(int)]
+    assert on_open.sum() > 40  # most particles sit on an open node: it is theirs
+    np.testing.assert_array_equal(node[first][on_open], under[on_open])
+    value = np.random.default_rng(4).random(x.size)
+    out = share(fp, value, NX * NY)
+    np.testing.assert_allclose(out, np.bincount(node[first], value, NX * NY), rtol=1e-15)

@@ -111,6 +111,35 @@ def test_settling_column_deposit_matches_closed_form():
     assert np.all(grid.at_node["sediment__erosion_flux"] == 0.0)
 
 
+@pytest.mark.parametrize("bed_exchange", ["node", "footprint"])
+def test_deposits_land_on_the_node_under_the_particle_or_its_footprint(bed_exchange):
+    """Settling in still water from a patch of particles: with "node" each
+    node's bed gains exactly the grains its particles lost (those whose
+    nearest node it is), to round-off, and no other node changes; with
+    "footprint" the same grains are shared over the nodes around."""
+    s, H, vs, porosity = 0.5, 0.5, 0.01, 0.3
+    grid, sph, x, y = closed_flat_box(3.0, s, H, settling_velocity=vs, porosity=porosity, bed_exchange=bed_exchange)
+    z0 = grid.at_node["topographic__elevation"].copy()
+    patch = (np.abs(x - 0.5) < 0.3) & (np.abs(y + 0.5) < 0.3)  # the 4 particles around node (0.5, -0.5)
+    sph.add_particles(x, y, H * s * s, concentration=np.where(patch, 0.01, 0.0))
+    grains0 = sph._store["sediment"][np.argsort(sph._store.ids)]
+    sph.run_one_step(20.0)
+    lost = grains0[sph._store.ids] - sph._store["sediment"]
+    patch = patch[sph._store.ids]
+    assert lost[patch].min() > 0.0 and np.all(lost[~patch] == 0.0)
+    ix = np.round((sph._store["x"] - grid.x_of_node[0]) / grid.dx).astype(int)
+    iy = np.round((sph._store["y"] - grid.y_of_node[0]) / grid.dy).astype(int)
+    expected = np.bincount(iy * grid.number_of_node_columns + ix, lost, grid.number_of_nodes)
+    gained = (grid.at_node["topographic__elevation"] - z0) * grid.dx * grid.dy * (1.0 - porosity)
+    assert np.sum(expected > 0.0) == 1
+    if bed_exchange == "node":
+        np.testing.assert_allclose(gained, expected, rtol=1e-12, atol=1e-15 * expected.max())
+    else:
+        assert np.sum(gained > 0.0) >= 9 and gained.max() < 0.8 * expected.max()  # measured 0.66
+    assert gained.sum() == pytest.approx(lost.sum(), rel=1e-12)
+    assert_sediment_closes(sph, z0, porosity=porosity)
+
+
 def test_exchange_is_the_exact_solution_of_erosion_and_settling():
     """dS/dt = E - k S integrated exactly (k = v_s / d): against the closed form,
     and erosion limited (not clipped) at C_max."""
