@@ -10,7 +10,9 @@ Walls act through
 
 * mirror (ghost) particles: a particle within its search radius of a wall face
   is reflected across it (:func:`mirror_ghosts`); at a concave corner, where both
-  the x and the y face are walls, also across both. Ghosts take part in the SPH
+  the x and the y face are walls, also across both. Between two parallel faces
+  closer than the radius (a narrow channel) the images are reflected again
+  (images of images), so that the kernel sum is complete there too. Ghosts take part in the SPH
   sums as neighbours, which restores the kernel's support next to the wall (no
   depth deficit, no pull into the wall) and makes the wall pressure exactly
   normal to it;
@@ -95,34 +97,69 @@ def _wall_face(x, y, radius, kind, x0, y0, dx, dy, axis, step):
     return np.nan
 
 
+_MAX_IMAGES = 8
+"""Most images of a particle along one axis (a channel far narrower than a
+particle's radius needs more; beyond them the kernel sum falls short)."""
+
+
+@jit
+def _axis_images(pos, radius, lo, hi, images, flipped):
+    """Mirror images of a coordinate between the wall faces ``lo`` < pos <
+    ``hi`` (NaN: no face within ``radius``) whose distance beyond their face
+    is below ``radius``: the reflection across each face and, between two
+    faces W apart, the images of images (method of images for two parallel
+    mirrors: pos + 2kW, reflections + 2kW). Writes them, with whether each
+    is reflected (an odd number of reflections), and returns their count."""
+    n = 0
+    if np.isnan(lo) and np.isnan(hi):
+        return 0
+    if np.isnan(lo) or np.isnan(hi):  # one face: one image
+        face = hi if np.isnan(lo) else lo
+        images[0] = 2.0 * face - pos
+        flipped[0] = True
+        return 1
+    width = hi - lo
+    for side in (-1, 1):  # beyond lo, then beyond hi
+        face, near, far = (lo, pos - lo, hi - pos) if side < 0 else (hi, hi - pos, pos - lo)
+        k = 0
+        while n < _MAX_IMAGES * 2:
+            # beyond a face the images alternate: reflected ones at near + k W
+            # (k even), translated ones (pos -/+ 2W, 4W...) at far + k W (k odd)
+            depth = near + k * width if k % 2 == 0 else far + k * width
+            if depth >= radius or k >= _MAX_IMAGES:
+                break
+            images[n] = face + side * depth
+            flipped[n] = k % 2 == 0
+            n += 1
+            k += 1
+    return n
+
+
 @jit
 def _ghosts_of(x, y, radius, kind, x0, y0, dx, dy, gx, gy, flip, k0, write):
+    """The ghosts of one particle: the images along x, along y, and their
+    combinations (at concave corners); written from ``k0`` if ``write``;
+    returns their number."""
+    xs = np.empty(2 * _MAX_IMAGES)
+    ys = np.empty(2 * _MAX_IMAGES)
+    fxs = np.zeros(2 * _MAX_IMAGES, dtype=np.bool_)
+    fys = np.zeros(2 * _MAX_IMAGES, dtype=np.bool_)
+    lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, -1)
+    hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, 1)
+    nx = _axis_images(x, radius, lo, hi, xs, fxs)
+    lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, -1)
+    hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, 1)
+    ny = _axis_images(y, radius, lo, hi, ys, fys)
     k = k0
-    for sx in (-1, 1):  # x faces, alone
-        fx = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, sx)
-        if not np.isnan(fx):
+    for iy in range(ny + 1):  # the y images (iy 0: the particle's own y) ...
+        for ix in range(nx + 1):  # ... alone and with each x image
+            if ix == 0 and iy == 0:
+                continue
             if write:
-                gx[k] = 2.0 * fx - x
-                gy[k] = y
-                flip[k] = 1
+                gx[k] = x if ix == 0 else xs[ix - 1]
+                gy[k] = y if iy == 0 else ys[iy - 1]
+                flip[k] = (1 if ix > 0 and fxs[ix - 1] else 0) | (2 if iy > 0 and fys[iy - 1] else 0)
             k += 1
-    for sy in (-1, 1):  # y faces, alone and with each x face (concave corners)
-        fy = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, sy)
-        if np.isnan(fy):
-            continue
-        if write:
-            gx[k] = x
-            gy[k] = 2.0 * fy - y
-            flip[k] = 2
-        k += 1
-        for sx in (-1, 1):
-            fx = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, sx)
-            if not np.isnan(fx):
-                if write:
-                    gx[k] = 2.0 * fx - x
-                    gy[k] = 2.0 * fy - y
-                    flip[k] = 3
-                k += 1
     return k - k0
 
 

@@ -1,0 +1,47 @@
+"""Mirror images at walls: in a closed box, a channel narrower than the kernel
+support and its corners, the images make every particle's kernel sum that of
+the infinite lattice, which a brute-force sum gives."""
+
+import numpy as np
+import pytest
+
+from landlab_sph.components import ShallowWaterSPH
+from landlab_sph.kernels import wendland_w
+from landlab_sph.setups import closed_box, lattice
+
+
+def infinite_lattice_depth(depth, spacing, eta, reach=12):
+    """Depth at a particle of an unbounded square lattice of columns of ``depth``
+    [m], with h = eta sqrt(V / d) solved to consistency by fixed point."""
+    i = np.arange(-reach, reach + 1)
+    r = spacing * np.hypot(*np.meshgrid(i, i)).ravel()
+    volume = depth * spacing**2
+    d = depth
+    for _ in range(200):
+        h = eta * np.sqrt(volume / d)
+        d = volume * sum(wendland_w(q, h, 2) for q in r)
+    return d
+
+
+@pytest.mark.parametrize(
+    "rows, per_cell, eta, excess", [(3, 1, 1.5, 0.00518), (3, 2, 2.0, 0.00121), (4, 1, 2.0, 0.00121)]
+)
+def test_narrow_channels_see_the_infinite_lattice(rows, per_cell, eta, excess):
+    """Still water in a closed channel one or two cells wide, 1 or 2 particles
+    across, narrower than the kernel support (2 eta spacings from a particle):
+    with images of images across both walls, and their products at the
+    corners, every particle's depth is the infinite lattice's (``excess``
+    over the lattice's volume per area), and nothing moves. With one image
+    per wall the sums are up to 4.5 % short."""
+    dx, depth = 1.0, 0.5
+    s = dx / per_cell
+    grid = closed_box((rows, 12), dx, (0.0, 0.0), lambda x, y: 0.0 * x)
+    sph = ShallowWaterSPH(grid, particle_spacing=s, mannings_n=0.0, smoothing_factor=eta)
+    x, y = lattice(0.5 * dx, 10.5 * dx, 0.5 * dx, (rows - 1.5) * dx, s)
+    sph.add_particles(x, y, depth * s * s)
+    sph.run_one_step(0.5)
+    st = sph._store
+    expected = infinite_lattice_depth(depth, s, eta)
+    assert expected / depth - 1.0 == pytest.approx(excess, abs=1e-5)
+    np.testing.assert_allclose(st["depth"], expected, rtol=1e-9)
+    assert np.max(np.hypot(st["vx"], st["vy"])) < 1e-9
