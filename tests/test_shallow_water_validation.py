@@ -141,8 +141,8 @@ def test_circular_dam_break_stays_radially_symmetric():
     assert_budget_closes(sph)
 
 
-def ritter_error(spacing):
-    grid, sph = ritter_channel(spacing, max_smoothing_length=2.0)
+def ritter_error(spacing, smoothing_factor=1.5):
+    grid, sph = ritter_channel(spacing, max_smoothing_length=2.0, smoothing_factor=smoothing_factor)
     sph.run_one_step(ritter.T)
     row = grid.nodes[1]
     x = grid.x_of_node[row]
@@ -162,23 +162,37 @@ def test_ritter_dry_bed_dam_break_coarse():
 
 
 @functools.lru_cache(maxsize=None)
-def ritter_errors_fine():
-    return [ritter_error(s)[0] for s in (0.1, 0.05, 0.025)]
+def ritter_errors_fine(smoothing_factor=1.5):
+    return [ritter_error(s, smoothing_factor)[0] for s in (0.1, 0.05, 0.025)]
+
+
+def orders_of(errors):
+    return np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
 
 
 @pytest.mark.slow
 def test_ritter_dry_bed_dam_break_converges():
     """Spacings h0/10, h0/20, h0/40: L1 <= 5% at h0/40 and it decreases at each
-    refinement."""
+    refinement (measured 1.72, 1.06, 0.70 %)."""
     errors = ritter_errors_fine()
     assert errors[-1] <= 0.05
     assert errors[0] > errors[1] > errors[2], errors
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="observed orders 0.70 and 0.60 (the thin front lags, and nodes midway "
-                   "between lattice rows read the reservoir 0.3 % low at every spacing; see issue 3)")
+def test_ritter_order_of_convergence_reaches_0_7_at_smoothing_factor_2():
+    """With eta = 2 (~50 neighbours) the lattice ripple of the depth sum is 4x
+    smaller than at the default 1.5 (-0.08 % against -0.32 % midway between
+    lattice rows, where the nodes sit), and the L1 converges at order >= 0.7
+    over h0/10, h0/20, h0/40 (measured 1.40, 0.80, 0.43 %: orders 0.81, 0.90)."""
+    errors = ritter_errors_fine(2.0)
+    assert errors[-1] <= 0.05
+    assert np.all(orders_of(errors) >= 0.7), errors
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="observed orders 0.70 and 0.60 at the default eta = 1.5: the nodes, midway "
+                   "between lattice rows, read still water 0.32 % low at every spacing (a floor of ~0.25 % of L1), "
+                   "and the thin front lags; see issue 3")
 def test_ritter_order_of_convergence_reaches_0_7():
-    errors = ritter_errors_fine()
-    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    assert np.all(orders >= 0.7), orders
+    assert np.all(orders_of(ritter_errors_fine()) >= 0.7), ritter_errors_fine()
