@@ -10,7 +10,8 @@ runs (one warm-up run per model at its coarsest resolution compiles, or
 loads, the numba code first).
 
 * ShallowWaterSPH at particle spacings 0.2, 0.1, 0.05 (and 0.025 without
-  ``--quick``) m, frictionless, node spacing 4 particle spacings;
+  ``--quick``) m, frictionless, node spacing 4 particle spacings, at the
+  default smoothing factor 1.5 and at 2 (~50 neighbours instead of ~28);
 * Landlab's ``OverlandFlow`` (de Almeida et al. 2012 inertial scheme, the one
   Landlab ships) at grid spacings 1, 0.5, 0.25 (and 0.125) m with
   ``mannings_n = 0`` and its default ``theta = 0.8``, ``alpha = 0.7``,
@@ -38,6 +39,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
+import functools  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -56,9 +58,9 @@ OF_SPACINGS = (1.0, 0.5, 0.25, 0.125)
 X_BACK, X_FRONT = -55.0, 75.0
 
 
-def run_sph(spacing):
+def run_sph(spacing, smoothing_factor=1.5):
     """Error and front of ShallowWaterSPH at ``spacing`` [m]; returns (error, front, particles)."""
-    grid, sph = ritter_channel(spacing, x_back=X_BACK, x_front=X_FRONT)
+    grid, sph = ritter_channel(spacing, x_back=X_BACK, x_front=X_FRONT, smoothing_factor=smoothing_factor)
     sph.run_one_step(ritter.T)
     row = grid.nodes[1]
     error = ritter.relative_l1_error(grid.x_of_node[row], grid.at_node["surface_water__depth"][row],
@@ -131,7 +133,7 @@ def plot(rows, path):
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     models = list(dict.fromkeys(r["model"] for r in rows))
-    for model, marker in zip(models, ("o-", "s-", "^-")):
+    for model, marker in zip(models, ("o-", "o--", "s-", "^-")):
         sel = [r for r in rows if r["model"] == model]
         ax.loglog([r["wall_s"] for r in sel], [r["l1_error"] for r in sel], marker, label=model)
         for r in sel:
@@ -158,6 +160,8 @@ def main(argv=None):
     rows = []
     exact_front = ritter.front_position(ritter.T, ritter.H0)
     for model, fn, spacings in (("ShallowWaterSPH", run_sph, SPH_SPACINGS),
+                                ("ShallowWaterSPH, eta 2", functools.partial(run_sph, smoothing_factor=2.0),
+                                 SPH_SPACINGS),
                                 ("OverlandFlow", run_overland_flow, OF_SPACINGS)):
         fn(spacings[0])  # warm-up: numba compile or cache load, Landlab imports
         for s in spacings[:n]:

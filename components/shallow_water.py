@@ -138,7 +138,11 @@ class ShallowWaterSPH(Component):
         Courant number in (0, 1] of the internal sub-steps.
     smoothing_factor : float, optional
         :math:`\eta = h / \sqrt{V/d}`, in [1, 2]; the default 1.5 gives ~28 neighbours
-        (below ~1.4 a square lattice of Wendland particles is unstable).
+        (below ~1.4 a square lattice of Wendland particles is unstable). 2
+        gives ~50 and a 4x smaller lattice ripple of the depth (at points
+        midway between lattice rows -0.08 % instead of -0.32 %; +0.12 % instead
+        of +0.52 % at the particles), and converges faster where that ripple
+        dominates the error (Ritter's dam break: order 0.8-0.9 instead of 0.6-0.7).
     viscosity : float, optional
         Artificial-viscosity coefficient alpha >= 0 (shock capturing).
     max_smoothing_length : float, optional
