@@ -140,16 +140,18 @@ def _ghosts_of(x, y, radius, kind, x0, y0, dx, dy, gx, gy, flip, k0, write):
     """The ghosts of one particle: the images along x, along y, and their
     combinations (at concave corners); written from ``k0`` if ``write``;
     returns their number."""
+    x_lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, -1)
+    x_hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, 1)
+    y_lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, -1)
+    y_hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, 1)
+    if np.isnan(x_lo) and np.isnan(x_hi) and np.isnan(y_lo) and np.isnan(y_hi):
+        return 0  # most particles: no wall in reach (and no allocation)
     xs = np.empty(2 * _MAX_IMAGES)
     ys = np.empty(2 * _MAX_IMAGES)
     fxs = np.zeros(2 * _MAX_IMAGES, dtype=np.bool_)
     fys = np.zeros(2 * _MAX_IMAGES, dtype=np.bool_)
-    lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, -1)
-    hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, 1)
-    nx = _axis_images(x, radius, lo, hi, xs, fxs)
-    lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, -1)
-    hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, 1)
-    ny = _axis_images(y, radius, lo, hi, ys, fys)
+    nx = _axis_images(x, radius, x_lo, x_hi, xs, fxs)
+    ny = _axis_images(y, radius, y_lo, y_hi, ys, fys)
     k = k0
     for iy in range(ny + 1):  # the y images (iy 0: the particle's own y) ...
         for ix in range(nx + 1):  # ... alone and with each x image
