@@ -91,6 +91,16 @@ def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind, nearest=False):
     for i in prange(n):  # each particle writes only its own slots
         ell = max(h[i], floor)
         k = first[i]
+        if nearest:  # the node under the particle, if open, is the nearest open node
+            ii = int(math.floor((x[i] - x0) / dx + 0.5))
+            jj = int(math.floor((y[i] - y0) / dy + 0.5))
+            if 0 <= ii < nx and 0 <= jj < ny and open_node[jj * nx + ii]:
+                node[k] = jj * nx + ii
+                r = math.hypot(x[i] - (x0 + ii * dx), y[i] - (y0 + jj * dy))
+                kernel[k] = kernel_w(kind, r, ell, 2)
+                weight[k] = 1.0
+                end[i] = k + 1
+                continue
         total = 0.0
         closest = np.inf
         for jj in range(box[i, 2], box[i, 3] + 1):
