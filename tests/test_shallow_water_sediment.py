@@ -421,6 +421,7 @@ def test_failed_step_leaves_bed_soil_and_budget_as_they_were(monkeypatch):
         ("sediment_density", 900.0, "sediment_density"),
         ("settling_velocity", -0.1, "settling_velocity"),
         ("sediment_diffusivity", np.nan, "sediment_diffusivity"),
+        ("bed_exchange", "nodes", "bed_exchange"),
     ],
 )
 def test_bad_sediment_parameters_are_refused(keyword, value, message):
