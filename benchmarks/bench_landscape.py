@@ -484,7 +484,8 @@ def main():
               flush=True)
 
     grid_sph, sph, wall_sph, years, record = run_sph(
-        shape, years, args.years_per_storm, numerics={"particle_volume": args.particle_volume, "bed_exchange": args.bed_exchange}, progress=progress,
+        shape, years, args.years_per_storm,
+        numerics={"particle_volume": args.particle_volume, "bed_exchange": args.bed_exchange}, progress=progress,
     )
     results = {"ShallowWaterSPH": (grid_sph, wall_sph)}
     climate = realized_climate(record)  # the comparators get the storms the SPH drew

@@ -204,8 +204,8 @@ class ShallowWaterSPH(Component):
         conserved exactly. Use "footprint" when particles are wider than a
         cell, as in long-term runs: in the 50 x 50 landscape of
         ``benchmarks/bench_landscape.py`` over 2000 years, "node" left 25
-        pits (9 with "footprint"), a 37 % rougher surface, and took 3.6x
-        the wall time, because the adaptive factor had to shrink in almost every step.
+        pits (9 with "footprint"), a 37 % rougher surface, and took 4.6x
+        the steps, because the adaptive factor had to shrink in almost every step.
     channel_area_threshold : float or None, optional
         Drainage area [m^2] from which a node is a channel node (channel mode);
         None (default) gives local mode: particles are born where runoff falls.

@@ -33,6 +33,7 @@ import numpy as np
 
 from landlab_sph._numba import jit, pjit, prange
 from landlab_sph.kernels import SUPPORT, kernel_w
+from landlab_sph.walls import _node
 
 __all__ = ["footprint", "share", "kept_fraction", "share_limited", "node_mean"]
 
@@ -92,8 +93,7 @@ def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind, nearest=False):
         ell = max(h[i], floor)
         k = first[i]
         if nearest:  # the node under the particle, if open, is the nearest open node
-            ii = int(math.floor((x[i] - x0) / dx + 0.5))
-            jj = int(math.floor((y[i] - y0) / dy + 0.5))
+            ii, jj = _node(x[i], y[i], x0, y0, dx, dy)
             if 0 <= ii < nx and 0 <= jj < ny and open_node[jj * nx + ii]:
                 node[k] = jj * nx + ii
                 r = math.hypot(x[i] - (x0 + ii * dx), y[i] - (y0 + jj * dy))
@@ -126,9 +126,8 @@ def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind, nearest=False):
             weight[k] = 1.0
             k += 1
         if total == 0.0:  # no open node in reach (a particle against walls): the nearest
-            ii = min(max(int(math.floor((x[i] - x0) / dx + 0.5)), 0), nx - 1)
-            jj = min(max(int(math.floor((y[i] - y0) / dy + 0.5)), 0), ny - 1)
-            node[k] = jj * nx + ii
+            ii, jj = _node(x[i], y[i], x0, y0, dx, dy)
+            node[k] = min(max(jj, 0), ny - 1) * nx + min(max(ii, 0), nx - 1)
             kernel[k] = 1e-300  # counts in node means only where nothing else reaches
             weight[k] = 1.0
             k += 1

@@ -110,7 +110,6 @@ def _axis_images(pos, radius, lo, hi, images, flipped):
     faces W apart, the images of images (method of images for two parallel
     mirrors: pos + 2kW, reflections + 2kW). Writes them, with whether each
     is reflected (an odd number of reflections), and returns their count."""
-    n = 0
     if np.isnan(lo) and np.isnan(hi):
         return 0
     if np.isnan(lo) or np.isnan(hi):  # one face: one image
@@ -119,19 +118,18 @@ def _axis_images(pos, radius, lo, hi, images, flipped):
         flipped[0] = True
         return 1
     width = hi - lo
+    n = 0
     for side in (-1, 1):  # beyond lo, then beyond hi
         face, near, far = (lo, pos - lo, hi - pos) if side < 0 else (hi, hi - pos, pos - lo)
-        k = 0
-        while n < _MAX_IMAGES * 2:
+        for k in range(_MAX_IMAGES):
             # beyond a face the images alternate: reflected ones at near + k W
             # (k even), translated ones (pos -/+ 2W, 4W...) at far + k W (k odd)
-            depth = near + k * width if k % 2 == 0 else far + k * width
-            if depth >= radius or k >= _MAX_IMAGES:
+            depth = (near if k % 2 == 0 else far) + k * width
+            if depth >= radius:
                 break
             images[n] = face + side * depth
             flipped[n] = k % 2 == 0
             n += 1
-            k += 1
     return n
 
 
