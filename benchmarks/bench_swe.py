@@ -4,9 +4,11 @@ A square reservoir (1 m of water) in the corner of a closed flat box collapses;
 the benchmark times ``run_one_step`` (neighbour search, smoothing-length
 iteration, forces, walls, integration) over a fixed number of sub-steps and
 the grid output, at 1 and 2 threads, and reports particle-steps per second
-(medians of repeats after a warm-up), with the pair lists kept while valid (the
-default ``neighbour_skin``) and rebuilt every sub-step (skin 0), side by side
-in one process, timed alternately.
+(medians of repeats after a warm-up), for three pair-list policies side by
+side in one process, timed alternately: the default (allowances that follow
+each particle's motion, ``neighbour_steps``), a uniform skin of 0.25
+(``neighbour_steps=0``, the default before 2026-12-18) and lists rebuilt every
+sub-step (``neighbour_skin=0``).
 
     python benchmarks/bench_swe.py [--particles 100000] [--quick]
 """
@@ -42,20 +44,27 @@ def dam_break(n_particles, **keywords):
     return sph
 
 
+POLICIES = {
+    "motion (default)": {},
+    "uniform skin 0.25": {"neighbour_skin": 0.25, "neighbour_steps": 0},
+    "rebuilt every sub-step": {"neighbour_skin": 0.0},
+}
+"""Pair-list policies: name -> ShallowWaterSPH keywords."""
+
+
 def worker(n_particles, steps, repeats):
-    """The default component and one that rebuilds its lists every sub-step
-    (skin 0), timed alternately on the same dam break (the machine's speed
-    drifts; alternating keeps the ratio fair)."""
+    """The dam break with each list policy, timed alternately (the machine's
+    speed drifts; alternating keeps the ratios fair)."""
     import numba
 
-    models = [dam_break(n_particles), dam_break(n_particles, neighbour_skin=0.0)]
+    models = [dam_break(n_particles, **keywords) for keywords in POLICIES.values()]
     first_call = []
     for sph in models:
         t0 = time.perf_counter()
         sph.run_one_step(sph.calc_time_step())  # compile / load from cache
         first_call.append(time.perf_counter() - t0)
-    rates = [[], []]
-    cpu_rates = [[], []]
+    rates = [[] for _ in models]
+    cpu_rates = [[] for _ in models]
     for _ in range(repeats):
         for k, sph in enumerate(models):
             dt = sph.calc_time_step()
@@ -68,7 +77,9 @@ def worker(n_particles, steps, repeats):
     return [
         {
             "threads": numba.get_num_threads(),
+            "lists": name,
             "neighbour_skin": sph._skin,
+            "neighbour_steps": sph._list_steps,
             "particles": sph.number_of_particles,
             "steps": steps,
             "first_call_s": first_call[k],
@@ -79,7 +90,7 @@ def worker(n_particles, steps, repeats):
             "particle_steps_per_cpu_s": float(np.median(cpu_rates[k])),
             "residual": sph.water_budget["residual"],
         }
-        for k, sph in enumerate(models)
+        for k, (sph, name) in enumerate(zip(models, POLICIES))
     ]
 
 
@@ -102,14 +113,16 @@ def main():
                            "--repeats", args.repeats], env=env)
         for res in pair:
             results.append(res)
-            rows.append([threads, res["neighbour_skin"], res["particles"], f"{res['particle_steps_per_s']:.3e}",
+            rows.append([threads, res["lists"], res["particles"], f"{res['particle_steps_per_s']:.3e}",
                          f"{res['particle_steps_per_s'] / TARGET[threads]:.2f}",
                          f"{res['particle_steps_per_cpu_s']:.3e}", f"{res['first_call_s']:.1f}"])
-    print(format_table(["threads", "neighbour_skin", "particles", "particle-steps/s (wall)", "ratio to target",
+    print(format_table(["threads", "pair lists", "particles", "particle-steps/s (wall)", "ratio to target",
                         "particle-steps per CPU s", "first call [s]"], rows))
     for threads in (1, 2):
-        kept, rebuilt = (r["particle_steps_per_s"] for r in results if r["threads"] == threads)
-        print(f"{threads} thread(s): kept lists / rebuilt every sub-step = {kept / rebuilt:.2f}")
+        rate = {r["lists"]: r["particle_steps_per_s"] for r in results if r["threads"] == threads}
+        default, uniform, rebuilt = (rate[name] for name in POLICIES)
+        print(f"{threads} thread(s): default / uniform skin = {default / uniform:.2f}, "
+              f"default / rebuilt every sub-step = {default / rebuilt:.2f}")
     print(f"load average {os.getloadavg()[0]:.1f} (other work on the machine lowers the wall-clock rates)")
     write_json("bench_swe", {"machine": machine_info(), "targets": TARGET, "results": results})
 

@@ -26,7 +26,7 @@ from landlab_sph.swe import (
     solve_smoothing_length,
     stable_time_step,
 )
-from landlab_sph.swe_pairs import SurfacePairs
+from landlab_sph.swe_pairs import SurfacePairs, motion_allowance
 from landlab_sph.swe_sediment import SedimentParameters, SuspendedSediment
 from landlab_sph.terrain import bicubic_coefficients, fill_solid, sample_bed
 from landlab_sph.walls import OPEN, WALL, classify_nodes, keep_out_of_walls, node_kinds_at
@@ -51,6 +51,13 @@ _PARTICLE_FIELDS = {
     "sediment": np.float64,  # grain volume carried [m^3]; C = sediment / volume
     "h_growth": np.float64,  # relative change dh / h in the last force pass [-]
 }
+_ALLOWANCE_CEILING = 0.5
+"""Largest allowance of a particle's motion between pair-list builds, in units
+of its support radius (a fast particle's lists reach 1.5 times as far)."""
+
+_CAP_ROOM = 1.05
+"""Least room of a smoothing-length cap over the particle's h at the build."""
+
 _CAP_STEPS = 8
 """Pair lists are built with room for this many force passes of each
 particle's last relative change of h (at least 5 %): thin particles with few
@@ -151,13 +158,21 @@ class ShallowWaterSPH(Component):
     kernel : {"wendland", "cubic"}, optional
         Smoothing kernel.
     neighbour_skin : float, optional
-        Relative skin s >= 0 of the pair lists' search radius: the lists are
-        kept until a particle has moved by s times its support radius / 2
-        (:mod:`landlab_sph.swe_pairs`); 0 rebuilds them every sub-step. The
-        results do not depend on it beyond round-off, except near walls: a
-        kept build's mirror images (made for faces within the skinned radius,
-        at the build's positions) can differ from a fresh build's where a thin
-        neighbour's support reaches them or a wall ends inside the water.
+        Relative skin s >= 0 of the pair lists for water at rest: each
+        particle may move by s / 2 of its support radius (or its support grow
+        by as much) before the lists are rebuilt (:mod:`landlab_sph.swe_pairs`);
+        0 rebuilds them every sub-step. The results do not depend on it beyond
+        round-off, except near walls: a kept build's mirror images (made for
+        faces within the particle's support plus its allowance, at the build's
+        positions) can differ from a fresh build's where a thin neighbour's
+        support reaches them or a wall ends inside the water.
+    neighbour_steps : float, optional
+        Sub-steps the pair lists are meant to last, >= 0: a moving particle's
+        allowance also covers the distance it would go in that many sub-steps
+        at its velocity and acceleration, up to half its support radius. So
+        water at rest keeps tight lists and a fast front does not force a
+        rebuild every few steps (100k-particle dam break: 1.2x the
+        particle-steps/s of a uniform skin of 0.25). 0: the skin alone.
     gravity : float, optional
         Gravitational acceleration [m/s^2].
     erosion_coefficient : float, optional
@@ -273,7 +288,8 @@ class ShallowWaterSPH(Component):
         viscosity=0.5,
         max_smoothing_length=None,
         kernel="wendland",
-        neighbour_skin=0.25,
+        neighbour_skin=0.1,
+        neighbour_steps=10,
         gravity=9.81,
         erosion_coefficient=0.0,
         critical_shear_stress=None,
@@ -321,6 +337,7 @@ class ShallowWaterSPH(Component):
         )
         self._kind = kernel_code(kernel)
         self._skin = _check_positive("neighbour_skin", neighbour_skin, allow_zero=True)
+        self._list_steps = _check_positive("neighbour_steps", neighbour_steps, allow_zero=True)
         self._g = _check_positive("gravity", gravity)
 
         self._x0 = float(grid.x_of_node[0])
@@ -880,22 +897,39 @@ class ShallowWaterSPH(Component):
     def _smoothing_length_caps(self, h):
         """Caps of h [m] for new pair lists: room for :data:`_CAP_STEPS` more
         force passes at each particle's last relative change of h, at least 5 %."""
-        room = np.maximum(1.05, 1.0 + _CAP_STEPS * np.abs(self._store["h_growth"]))
+        room = np.maximum(_CAP_ROOM, 1.0 + _CAP_STEPS * np.abs(self._store["h_growth"]))
         return np.minimum(room * h, self._h_max)
+
+    def _allowances(self, h_cap):
+        """How far each particle may move before new pair lists must be rebuilt [m]:
+        ``neighbour_skin`` / 2 of its support at least, and the distance it would
+        go in ``neighbour_steps`` sub-steps at its velocity and acceleration (of the
+        last force pass), up to :data:`_ALLOWANCE_CEILING` of its support."""
+        r_cap = SUPPORT * h_cap
+        floor = 0.5 * self._skin
+        if self._skin == 0.0 or self._list_steps == 0.0:
+            return floor * r_cap
+        st = self._store
+        ax, ay = self._accelerations(st["vx"], st["vy"])
+        dt = stable_time_step(st["h"], st["depth"], st["vx"], st["vy"], ax, ay, st["bx"], st["by"], self._g,
+                              self._cfl, self._alpha, min(self._dx, self._dy))
+        horizon = self._list_steps * dt if np.isfinite(dt) else 0.0
+        return motion_allowance(r_cap, st["vx"], st["vy"], ax, ay, horizon, floor, max(floor, _ALLOWANCE_CEILING))
 
     def _compute_forces(self):
         """Ghosts, pair lists, smoothing lengths and depth, pair forces.
 
         Pair lists (:class:`landlab_sph.swe_pairs.SurfacePairs`) are built for
         caps of h with room for its growth (:meth:`_smoothing_length_caps`) and
-        a skin of ``neighbour_skin``, and kept within a call while every
-        particle stays within the skin; where the consistent h would pass its
-        cap they are rebuilt with larger caps, so that h is always consistent
-        (or at the global maximum).
+        allowances for the particles' motion (:meth:`_allowances`), and kept
+        within a call while every particle stays within its allowance; where
+        the consistent h would pass what the lists hold they are rebuilt with
+        larger caps, so that h is always consistent (or at the global maximum).
         """
         st = self._store
         lists = self._lists
-        if lists is not None and lists.valid_for(st.ids, st["x"], st["y"]):
+        limit = None if lists is None else lists.limits(st.ids, st["x"], st["y"])
+        if limit is not None:
             lists.move(st["x"], st["y"])
         else:
             lists = None
@@ -908,20 +942,23 @@ class ShallowWaterSPH(Component):
             if lists is None:
                 if h_cap is None:
                     h_cap = self._smoothing_length_caps(st["h"])
-                lists = SurfacePairs(st["x"], st["y"], h_cap, st["volume"], st.ids, self._skin, self._walls)
+                lists = SurfacePairs(st["x"], st["y"], h_cap, self._allowances(h_cap), st["volume"], st.ids,
+                                     self._walls)
                 st.reorder(lists.real)  # real particles in cell order (locality); ghosts follow
                 guess = guess[lists.real]
+                limit = lists.limits(st.ids, st["x"], st["y"])
+            limit = np.minimum(limit, self._h_max)
             spos = lists.search[0]
             h, d, om, _ = solve_smoothing_length(
-                *lists.pairs, lists.slots, spos[:, 0], spos[:, 1], lists.volume, guess, lists.h_cap,
+                *lists.pairs, lists.slots, spos[:, 0], spos[:, 1], lists.volume, guess, limit,
                 self._eta, self._kind, 1e-10,
             )
-            capped = (h >= lists.h_cap) & (lists.h_cap < self._h_max)
+            capped = (h >= limit) & (limit < self._h_max)
             if not capped.any():
                 break
-            # rebuild: the capped get 1.5 times their cap, the others room from their h now
+            # rebuild: the capped get 1.5 times their h now, the others room from their h now
             h_cap = self._smoothing_length_caps(h)
-            h_cap[capped] = np.minimum(1.5 * lists.h_cap[capped], self._h_max)
+            h_cap[capped] = np.minimum(1.5 * h[capped], self._h_max)
             lists = None
         self._lists = lists
         st["h_growth"] = h / st["h"] - 1.0

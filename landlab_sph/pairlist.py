@@ -14,12 +14,17 @@ particles of the other levels nearby.
 
 A query point q with radius R_q (a particle, or a grid node with R_q = 0)
 pairs with particle j when :math:`|x_q - x_j| < \max(R_q, R_j)`, the symmetric
-(gather-scatter) criterion. In level k (largest radius :math:`R_k \ge R_j`,
-cells of side :math:`S_k \ge R_k / C`) the candidates are within
-:math:`\max(R_q, R_k)`, so the query visits
-:math:`\lceil \max(R_q, R_k) / S_k \rceil` cells each way; every particle is
-in exactly one level, so each pair is found exactly once, by the same test in
-every level. (Measured on the 100k dam break: two cells per radius build the
+(gather-scatter) criterion. Optionally each point also has an *allowance*
+:math:`a \ge 0` (how far it may move before the lists are rebuilt, see
+:mod:`landlab_sph.swe_pairs`), and the criterion is
+:math:`|x_q - x_j| < \max(R_q, R_j) + a_q + a_j`. The levels sort the
+particles by their reach :math:`\rho_j = R_j + a_j`. In level k (largest reach
+:math:`\rho_k`, largest allowance :math:`A_k`, cells of side
+:math:`S_k \ge (\rho_k + A_k) / C`) the candidates are within
+:math:`\max(R_q + A_k, \rho_k) + a_q`, so the query visits that distance
+over :math:`S_k` cells each way (:math:`C` cells for a query of its own level);
+every particle is in exactly one level, so each pair is found exactly once, by
+the same test in every level. (Measured on the 100k dam break: two cells per radius build the
 lists 8 % faster than one, three no faster.)
 
 :func:`query_pairs` returns lists ``first, count, nbr``: the pairs of query
@@ -54,8 +59,8 @@ R / C, (2 + 1 / C)^2 R^2 of candidate area for the pi R^2 of its pairs (9 R^2 wi
 one cell per radius, 6.25 R^2 with two)."""
 
 
-def build_search(pos, radius, base=None):
-    """Sort particles into levels by search radius, and each level by cell.
+def build_search(pos, radius, base=None, allowance=None):
+    """Sort particles into levels by search reach, and each level by cell.
 
     Parameters
     ----------
@@ -64,8 +69,10 @@ def build_search(pos, radius, base=None):
     radius : ndarray, shape (n,)
         Search radius of each particle [m], > 0.
     base : float, optional
-        Largest radius of level 0 [m]; default the median radius (so that
-        the bulk's cells fit its radius).
+        Largest reach (radius + allowance) of level 0 [m]; default the median
+        reach (so that the bulk's cells fit its reach).
+    allowance : ndarray, shape (n,), optional
+        Allowance of each particle [m], >= 0 (default 0).
 
     Returns
     -------
@@ -73,11 +80,12 @@ def build_search(pos, radius, base=None):
         The sort of the particles by level, then by cell. The search refers to
         the sorted particles ``pos[order]``.
     search : tuple
-        ``(spos, srad2, origin, size, level_radius, shape, start_at, start)``:
-        the sorted positions and squared radii, and per level the cell
-        list's origin (k, 2), cell side (k,), largest radius (k,), shape (k, 2) and where its cell
-        starts begin in ``start`` (k + 1,); ``start`` holds the cell starts of
-        all levels as indices into the sorted particles.
+        ``(spos, srad, sallow, origin, size, level_reach, level_allow, shape,
+        start_at, start)``: the sorted positions, radii and allowances, and per
+        level the cell list's origin (k, 2), cell side (k,), largest reach (k,),
+        largest allowance (k,), shape (k, 2) and where its cell starts begin in
+        ``start`` (k + 1,); ``start`` holds the cell starts of all levels as
+        indices into the sorted particles.
     """
     pos = np.ascontiguousarray(pos, dtype=np.float64)
     radius = np.ascontiguousarray(radius, dtype=np.float64)
@@ -88,29 +96,38 @@ def build_search(pos, radius, base=None):
     n = pos.shape[0]
     if n and not (np.all(radius > 0.0) and np.all(np.isfinite(radius))):
         raise ValueError("radius: search radii must be finite and > 0")
+    if allowance is None:
+        allowance = np.zeros(n)
+    allowance = np.ascontiguousarray(allowance, dtype=np.float64)
+    if allowance.shape != (n,) or (n and not (np.all(allowance >= 0.0) and np.all(np.isfinite(allowance)))):
+        raise ValueError(f"allowance: expected {n} finite values >= 0")
+    reach = radius + allowance
     if base is None:
-        base = float(np.median(radius)) if n else 1.0
+        base = float(np.median(reach)) if n else 1.0
     base *= 1.0 + 1e-9  # radii equal up to round-off share level 0
     level = np.zeros(n, dtype=np.int64)
-    above = radius > base
+    above = reach > base
     if above.any():
-        level[above] = np.ceil(np.log(radius[above] / base) / math.log(LEVEL_FACTOR)).astype(np.int64)
+        level[above] = np.ceil(np.log(reach[above] / base) / math.log(LEVEL_FACTOR)).astype(np.int64)
         level[above] = np.maximum(level[above], 1)
-        # round-off in the logarithm: make sure radius <= base f^level
-        short = radius > base * LEVEL_FACTOR ** level.astype(float)
+        # round-off in the logarithm: make sure reach <= base f^level
+        short = reach > base * LEVEL_FACTOR ** level.astype(float)
         level[short] += 1
     n_levels = int(level.max()) + 1 if n else 1
     origin = np.zeros((n_levels, 2))
     size = np.ones(n_levels)
-    level_radius = np.ones(n_levels)
+    level_reach = np.ones(n_levels)
+    level_allow = np.zeros(n_levels)
     shape = np.ones((n_levels, 2), dtype=np.int64)
     start_at = np.zeros(n_levels + 1, dtype=np.int64)
     order_parts, start_parts = [], []
     offset = 0
     for k in range(n_levels):
         members = np.flatnonzero(level == k)
-        level_radius[k] = base * LEVEL_FACTOR**k * (1.0 + 1e-9)  # rounding in the binning never splits neighbours
-        k_order, (k_origin, k_size, k_shape, k_start) = build_cells(pos[members], level_radius[k] / CELLS_PER_RADIUS)
+        level_reach[k] = base * LEVEL_FACTOR**k * (1.0 + 1e-9)  # rounding in the binning never splits neighbours
+        level_allow[k] = allowance[members].max() if members.size else 0.0
+        side = (level_reach[k] + level_allow[k]) / CELLS_PER_RADIUS
+        k_order, (k_origin, k_size, k_shape, k_start) = build_cells(pos[members], side)
         order_parts.append(members[k_order])
         start_parts.append(k_start + offset)
         origin[k], size[k], shape[k] = k_origin, k_size, k_shape
@@ -119,7 +136,8 @@ def build_search(pos, radius, base=None):
     order = np.concatenate(order_parts)
     start = np.concatenate(start_parts)
     spos = pos[order]
-    return order, (spos, radius[order] ** 2, origin, size, level_radius, shape, start_at, start)
+    return order, (spos, radius[order], allowance[order], origin, size, level_reach, level_allow, shape, start_at,
+                   start)
 
 
 @jit
@@ -134,7 +152,8 @@ def _span(coord, origin, size, n, reach):
 
 
 @jit
-def _visit(qx, qy, rq, spos, srad2, origin, size, level_radius, shape, start_at, start, nbr, k0, write):
+def _visit(qx, qy, rq, aq, spos, srad, sallow, origin, size, level_reach, level_allow, shape, start_at, start, nbr,
+           k0, write):
     """Pairs of one query point; written at ``k0`` if ``write``, else only
     the number of candidates (an upper bound, no distance tests) is returned.
 
@@ -144,10 +163,9 @@ def _visit(qx, qy, rq, spos, srad2, origin, size, level_radius, shape, start_at,
     how predictable the pair test is.
     """
     k = k0
-    rq2 = rq * rq
     for level in range(size.shape[0]):
-        s = size[level]  # >= level_radius / CELLS_PER_RADIUS (build_cells may have grown it)
-        reach = max(int(math.ceil(max(rq, level_radius[level]) / s)), 1)
+        s = size[level]  # >= the side asked of build_cells (it may have grown it)
+        reach = max(int(math.ceil((max(rq + level_allow[level], level_reach[level]) + aq) / s)), 1)
         ix0, ix1 = _span(qx, origin[level, 0], s, shape[level, 0], reach)
         iy0, iy1 = _span(qy, origin[level, 1], s, shape[level, 1], reach)
         nx = shape[level, 0]
@@ -161,29 +179,30 @@ def _visit(qx, qy, rq, spos, srad2, origin, size, level_radius, shape, start_at,
                 dx = qx - spos[j, 0]
                 dy = qy - spos[j, 1]
                 r2 = dx * dx + dy * dy
+                t = max(rq, srad[j]) + aq + sallow[j]
                 nbr[k] = j
-                k += int(r2 < max(rq2, srad2[j]))
+                k += int(r2 < t * t)
     return k - k0
 
 
 @pjit
-def _query(qpos, qrad, spos, srad2, origin, size, level_radius, shape, start_at, start):
+def _query(qpos, qrad, qallow, spos, srad, sallow, origin, size, level_reach, level_allow, shape, start_at, start):
     m = qpos.shape[0]
     bound = np.zeros(m + 1, dtype=np.int64)
     count = np.zeros(m, dtype=np.int64)
     no_int = np.zeros(0, dtype=np.int32)
     for q in prange(m):  # cheap: candidates per query from the cell starts only
-        bound[q + 1] = _visit(qpos[q, 0], qpos[q, 1], qrad[q], spos, srad2, origin, size, level_radius, shape, start_at,
-                              start, no_int, 0, False)
+        bound[q + 1] = _visit(qpos[q, 0], qpos[q, 1], qrad[q], qallow[q], spos, srad, sallow, origin, size, level_reach,
+                              level_allow, shape, start_at, start, no_int, 0, False)
     offset = np.cumsum(bound)
     nbr = np.empty(offset[-1], dtype=np.int32)
     for q in prange(m):
-        count[q] = _visit(qpos[q, 0], qpos[q, 1], qrad[q], spos, srad2, origin, size, level_radius, shape,
-                          start_at, start, nbr, offset[q], True)
+        count[q] = _visit(qpos[q, 0], qpos[q, 1], qrad[q], qallow[q], spos, srad, sallow, origin, size, level_reach,
+                          level_allow, shape, start_at, start, nbr, offset[q], True)
     return offset[:-1].copy(), count, nbr
 
 
-def query_pairs(search, qpos, qrad):
+def query_pairs(search, qpos, qrad, qallow=None):
     """Pair lists of query points against the particles of ``search``.
 
     Parameters
@@ -195,6 +214,8 @@ def query_pairs(search, qpos, qrad):
     qrad : ndarray, shape (m,)
         Their radii [m] (0 for a point that only gathers from particles whose
         support covers it).
+    qallow : ndarray, shape (m,), optional
+        Their allowances [m] (default 0).
 
     Returns
     -------
@@ -207,4 +228,5 @@ def query_pairs(search, qpos, qrad):
     """
     qpos = np.ascontiguousarray(qpos, dtype=np.float64)
     qrad = np.ascontiguousarray(qrad, dtype=np.float64)
-    return _query(qpos, qrad, *search)
+    qallow = np.zeros(qrad.shape) if qallow is None else np.ascontiguousarray(qallow, dtype=np.float64)
+    return _query(qpos, qrad, qallow, *search)

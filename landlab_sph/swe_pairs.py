@@ -1,32 +1,43 @@
 r"""Pair lists of ShallowWaterSPH's particles and their wall ghosts, kept for several steps.
 
-A list built from the positions :math:`x_k^0` at the search radius
-:math:`(1 + s) R_k`, with :math:`R_k = 2 h^{\rm cap}_k` the support of the
-largest smoothing length the particle may take, holds every pair that the SPH
-sums need at later positions :math:`x_k` for as long as
+Each particle k has a cap :math:`R_k = 2 h^{\rm cap}_k` of its support and an
+*allowance* :math:`a_k \ge 0` [m]. A list built from the positions
+:math:`x_k^0` with the criterion :math:`|x_i^0 - x_j^0| < \max(R_i, R_j) + a_i
++ a_j` (:mod:`landlab_sph.pairlist`) holds every pair that the SPH sums need at
+later positions :math:`x_k` (displacements :math:`\delta_k = |x_k - x_k^0|`)
+and smoothing lengths :math:`h_k` for as long as
 
-.. math:: |x_k - x_k^0| \le \tfrac12 s R_k \quad\text{and}\quad h_k \le h^{\rm cap}_k
-          \qquad\text{for every particle } k,
+.. math:: (2 h_k - R_k)^+ + \delta_k \le a_k \qquad\text{for every particle } k,
 
-because a pair within :math:`\max(2 h_i, 2 h_j) \le \max(R_i, R_j)` now was
-within :math:`\max(R_i, R_j) + \tfrac12 s (R_i + R_j) \le (1 + s)\max(R_i, R_j)`
-at the build, which is the lists' own (symmetric) criterion. ``s`` is the
-*skin*. Wall ghosts are mirror images: a ghost moves with its source, reflected
-(the set of ghosts is the one of the build, made for faces within the skinned
-radius, so it covers every face a particle can come within ``R`` of). The sums
-skip pairs outside both supports, so the physics does not depend on the skin
-beyond round-off, except that a ghost across a face between ``R`` and
-``(1 + s) R`` away may take part in the sum of a neighbour whose support reaches
-it (the image the neighbour ought to see). A skin of 0 rebuilds every step.
+that is, the allowance pays for the particle's motion and for any growth of
+its support beyond the cap. A pair within :math:`\max(2 h_i, 2 h_j)` now,
+say :math:`2 h_i \ge 2 h_j`, was within :math:`2 h_i + \delta_i + \delta_j \le
+R_i + (2 h_i - R_i)^+ + \delta_i + \delta_j \le R_i + a_i + a_j` at the build.
+The same bound covers a row's own gather (pairs within :math:`2 h_k`) and a
+grid node's (:math:`|x_q - x_j^0| < R_j + a_j`). So between builds each
+particle's smoothing length is bounded by :meth:`SurfacePairs.limits`,
+:math:`(R_k + a_k - \delta_k) / 2`, and the lists are rebuilt when a particle
+has moved past its allowance or its consistent h would pass that bound.
+
+The allowances are the caller's choice: a uniform relative *skin* s
+(:math:`a_k = \tfrac12 s R_k`) works, but allowances that follow each
+particle's expected motion (:func:`motion_allowance`) let water at rest keep
+tight lists while a fast front gets the room it needs. Wall ghosts are mirror
+images: a ghost moves with its source, reflected, and has its source's cap and
+allowance (the set of ghosts is the one of the build, made for faces within
+:math:`R_k + a_k`, so it covers every face a particle's support can reach
+before a rebuild). The sums skip pairs outside both supports, so the physics
+does not depend on the allowances beyond round-off, except that a ghost across
+a face beyond the particle's support may take part in the sum of a neighbour
+whose support reaches it (the image the neighbour ought to see). Allowances of
+0 rebuild the lists at every move.
 
 Particles that leave at an outlet while the lists are kept lose their rows;
 their entries (and their ghosts) stay in the sorted arrays with no volume, so
 they add nothing to any sum and the others' lists stay valid (:meth:`remove`).
-
-The same cell lists serve the grid-output query between builds: a particle
-within ``R`` of a node now was within ``(1 + s/2) R`` of it at the build, inside
-the cells of side ``(1 + s) R`` the query visits.
 """
+
+import math
 
 import numpy as np
 
@@ -35,17 +46,39 @@ from landlab_sph.kernels import SUPPORT
 from landlab_sph.pairlist import build_search, query_pairs
 from landlab_sph.walls import mirror_ghosts
 
-__all__ = ["SurfacePairs"]
+__all__ = ["SurfacePairs", "motion_allowance"]
+
+
+@pjit
+def motion_allowance(r_cap, vx, vy, ax, ay, horizon, floor, ceiling):
+    r"""Allowances [m] for lists meant to last ``horizon`` [s]: the distance
+    :math:`|v| \tau + \tfrac12 |a| \tau^2` each particle would go at its
+    velocity [m/s] and acceleration [m/s^2], kept within ``floor`` and
+    ``ceiling`` times its support ``r_cap`` [m]. A non-finite velocity or
+    acceleration gets the floor (the step that made it fails on its own)."""
+    n = r_cap.shape[0]
+    out = np.empty(n)
+    for k in prange(n):
+        go = (math.sqrt(vx[k] * vx[k] + vy[k] * vy[k])
+              + 0.5 * math.sqrt(ax[k] * ax[k] + ay[k] * ay[k]) * horizon) * horizon
+        if not go >= 0.0:  # NaN
+            go = 0.0
+        out[k] = min(max(go, floor * r_cap[k]), ceiling * r_cap[k])
+    return out
 
 
 @jit
-def _within(x, y, x0, y0, allowance2):
-    """True if every particle is within its allowance of where it was."""
+def _limits(x, y, x0, y0, allowance, reach, out):
+    """Largest smoothing length of each particle the lists hold, (reach -
+    displacement) / SUPPORT, into ``out``; False (and ``out`` unfinished) as
+    soon as one particle has moved past its allowance."""
     for k in range(x.shape[0]):
         dx = x[k] - x0[k]
         dy = y[k] - y0[k]
-        if dx * dx + dy * dy > allowance2[k]:
+        d2 = dx * dx + dy * dy
+        if d2 > allowance[k] * allowance[k]:
             return False
+        out[k] = (reach[k] - math.sqrt(d2)) / SUPPORT
     return True
 
 
@@ -73,20 +106,25 @@ class SurfacePairs:
     x, y : ndarray
         Particle positions [m] (store order).
     h_cap : ndarray
-        Largest smoothing length each particle may take before the lists
-        must be rebuilt [m].
+        Cap of each particle's smoothing length [m]: the lists hold its
+        neighbours up to its support there, ``SUPPORT * h_cap``, plus its
+        allowance.
+    allowance : ndarray
+        Each particle's allowance [m], >= 0: how far it may move, or its support
+        grow beyond the cap's, before the lists must be rebuilt.
     volume : ndarray
         Particle volumes [m^3].
     ids : ndarray
-        Particle ids (the lists belong to these particles, see :meth:`valid_for`).
-    skin : float
-        Relative skin ``s`` >= 0 of the search radius.
+        Particle ids (the lists belong to these particles, see :meth:`limits`).
     walls : tuple
         ``(kind, x0, y0, dx, dy)`` of :func:`landlab_sph.walls.mirror_ghosts`.
 
     After construction, :attr:`real` is the cell order: the caller reorders its
     particles by it (``store.reorder(pairs.real)``); every per-row array here
-    (:attr:`h_cap`, rows of :attr:`pairs`) is in that new order.
+    (rows of :attr:`pairs`, :meth:`limits`) is in that new order.
+
+    Between builds call :meth:`limits` for the current positions, then
+    :meth:`move`.
 
     Attributes
     ----------
@@ -108,23 +146,22 @@ class SurfacePairs:
         bit 1: y). Slots of particles that left take row 0 (they have no volume).
     """
 
-    def __init__(self, x, y, h_cap, volume, ids, skin, walls):
+    def __init__(self, x, y, h_cap, allowance, volume, ids, walls):
         n = x.size
         r_cap = SUPPORT * h_cap
-        radius = (1.0 + skin) * r_cap
-        gx, gy, gsrc, gflip = mirror_ghosts(x, y, radius, *walls)
+        gx, gy, gsrc, gflip = mirror_ghosts(x, y, r_cap + allowance, *walls)
         all_xy = np.column_stack([np.concatenate([x, gx]), np.concatenate([y, gy])])
-        all_radius = np.concatenate([radius, radius[gsrc]])
-        order, search = build_search(all_xy, all_radius)
+        all_radius = np.concatenate([r_cap, r_cap[gsrc]])
+        all_allowance = np.concatenate([allowance, allowance[gsrc]])
+        order, search = build_search(all_xy, all_radius, allowance=all_allowance)
         slots = np.flatnonzero(order < n)
         real = order[slots]
-        self.pairs = query_pairs(search, search[0][slots], all_radius[real])
+        self.pairs = query_pairs(search, search[0][slots], all_radius[real], all_allowance[real])
         self.real = real
         self.slots = slots
         self.search = search
         self.n_sorted = order.size
         self.volume = np.concatenate([volume, volume[gsrc]])[order]
-        self.h_cap = h_cap[real]
         rank = np.empty(n, dtype=np.int64)
         rank[real] = np.arange(n)
         self.gslots = np.flatnonzero(order >= n)
@@ -134,17 +171,22 @@ class SurfacePairs:
         self._g0 = search[0][self.gslots].copy()
         self._x0 = x[real].copy()
         self._y0 = y[real].copy()
-        self._allowance2 = (0.5 * skin * r_cap[real]) ** 2
+        self._allowance = allowance[real].copy()
+        self._reach = r_cap[real] + self._allowance
         self._ids = ids[real].copy()  # in the caller's new (cell) order
         self._index_slots()
 
     def _belong_to(self, ids):
         return ids.shape == self._ids.shape and np.array_equal(ids, self._ids)
 
-    def valid_for(self, ids, x, y):
-        """Whether the lists still hold every pair of particles ``ids`` at ``x, y``
-        (the caller checks the smoothing-length caps after its solve)."""
-        return self._belong_to(ids) and _within(x, y, self._x0, self._y0, self._allowance2)
+    def limits(self, ids, x, y):
+        """The largest smoothing length [m] of each of the particles ``ids``
+        (store order) at ``x, y`` that the lists hold, or None if they do not
+        belong to these particles or one has moved past its allowance."""
+        out = np.empty(x.shape[0])
+        if self._belong_to(ids) and _limits(x, y, self._x0, self._y0, self._allowance, self._reach, out):
+            return out
+        return None
 
     def remove(self, gone, ids):
         """Drop the rows of the particles ``gone`` (bool over the rows) that
@@ -164,8 +206,8 @@ class SurfacePairs:
         first, count, nbr = self.pairs
         self.pairs = (first[keep], count[keep], nbr)
         self.slots = self.slots[keep]
-        self.h_cap = self.h_cap[keep]
-        self._x0, self._y0, self._allowance2 = self._x0[keep], self._y0[keep], self._allowance2[keep]
+        self._x0, self._y0 = self._x0[keep], self._y0[keep]
+        self._allowance, self._reach = self._allowance[keep], self._reach[keep]
         self._ids = self._ids[keep]
         self._index_slots()
         return True

@@ -32,18 +32,17 @@ def sub_steps(sph, n):
     sph.run_one_step(n * dt * 0.999)
 
 
-def listed_pairs(sph):
-    """Per real particle: the set of (source particle, flip) it is paired with
-    within the support max(2 h_i, 2 h_j), from the kept lists."""
-    lists, st = sph._lists, sph._store
+def listed_pairs(lists, h):
+    """Per real particle (row): the set of (source particle, flip) it is paired
+    with within the support max(2 h_i, 2 h_j), from the lists ``lists`` (rows in
+    their order, ``h`` per row)."""
     first, count, nbr = lists.pairs
     spos = lists.search[0]
     source = lists.row_of_slot  # row of each sorted entry (the source of a ghost)
     flip = lists.flip_of_slot.astype(np.int64)
     alive = lists.volume > 0.0  # entries of particles that left have no volume
-    h = st["h"]
     out = []
-    for k in range(len(st)):
+    for k in range(first.size):
         j = nbr[first[k] : first[k] + count[k]]
         r = np.hypot(spos[lists.slots[k], 0] - spos[j, 0], spos[lists.slots[k], 1] - spos[j, 1])
         inside = (r < SUPPORT * np.maximum(h[k], h[source[j]])) & alive[j]
@@ -51,12 +50,10 @@ def listed_pairs(sph):
     return out
 
 
-def brute_pairs(sph):
-    """The same sets from the current positions and a fresh set of ghosts
+def brute_pairs(x, y, h, walls):
+    """The same sets from the positions ``x, y`` and a fresh set of ghosts
     (mirrors across the faces within 2 h of each particle)."""
-    st = sph._store
-    x, y, h = st["x"], st["y"], st["h"]
-    gx, gy, gsrc, gflip = mirror_ghosts(x, y, SUPPORT * h, *sph._walls)
+    gx, gy, gsrc, gflip = mirror_ghosts(x, y, SUPPORT * h, *walls)
     px, py = np.concatenate([x, gx]), np.concatenate([y, gy])
     source = np.concatenate([np.arange(x.size), gsrc])
     flip = np.concatenate([np.zeros(x.size, dtype=np.int64), gflip])
@@ -65,24 +62,66 @@ def brute_pairs(sph):
     return [{(int(s), int(f)) for s, f in zip(source[row], flip[row])} for row in inside]
 
 
+def rows_missing_pairs(lists, x, y, h, walls):
+    got, ref = listed_pairs(lists, h), brute_pairs(x, y, h, walls)
+    return [k for k in range(len(ref)) if not ref[k] <= got[k]]
+
+
+def test_lists_hold_every_pair_while_motion_and_growth_stay_within_the_allowance():
+    """The lists' guarantee, directly: after each particle has moved by up to its
+    allowance and its smoothing length has grown to up to :meth:`limits` (the
+    cap's support plus what the motion left of the allowance), every pair within
+    max(2 h_i, 2 h_j), wall images included, is in the lists; one particle moved
+    past its allowance makes :meth:`limits` refuse the lists."""
+    from landlab_sph.swe_pairs import SurfacePairs
+    from landlab_sph.walls import classify_nodes
+
+    rng = np.random.default_rng(7)
+    grid = closed_box((12, 12), 1.0, (0.0, 0.0), lambda x, y: 0.0 * x)
+    walls = (classify_nodes(grid.status_at_node, grid.shape), 0.0, 0.0, 1.0, 1.0)
+    n = 500
+    h_cap = 0.3 * np.exp(0.3 * rng.standard_normal(n))
+    allowance = 0.4 * h_cap * rng.random(n) ** 2
+    allowance[::7] = 0.0  # at rest: no allowance at all
+    margin = allowance.max()
+    x, y = rng.uniform(0.5 + margin, 10.5 - margin, (2, n))  # inside the open cells, before and after
+    ids = np.arange(n)
+    lists = SurfacePairs(x, y, h_cap, allowance, np.ones(n), ids, walls)
+    x, y, allowance, ids = x[lists.real], y[lists.real], allowance[lists.real], ids[lists.real]
+    angle, part = 2.0 * np.pi * rng.random(n), rng.random(n)
+    x1, y1 = x + part * allowance * np.cos(angle), y + part * allowance * np.sin(angle)
+    limit = lists.limits(ids, x1, y1)
+    assert limit is not None
+    np.testing.assert_allclose(limit, h_cap[lists.real] + (1.0 - part) * allowance / SUPPORT, rtol=1e-12)
+    lists.move(x1, y1)
+    for growth in (0.7 + 0.3 * rng.random(n), np.ones(n)):  # up to the limit
+        assert not rows_missing_pairs(lists, x1, y1, growth * limit, walls)
+    assert rows_missing_pairs(lists, x1, y1, 1.1 * limit, walls)  # past it, pairs are missing
+    k = int(np.argmax(allowance))
+    x1[k] = x[k] + 1.001 * allowance[k]
+    y1[k] = y[k]
+    assert lists.limits(ids, x1, y1) is None
+
+
 @pytest.mark.parametrize("outlet", [False, True], ids=["closed", "outlet"])
 def test_kept_lists_hold_every_pair_of_the_current_positions(outlet):
     sph = dam_break(skin=0.2, outlet=outlet)
-    builds = []
+    moved, left = [], []
     for _ in range(4):
         sub_steps(sph, 1)  # one sub-step per call: a fresh build, then...
         sub_steps(sph, 25)  # ...25 sub-steps in one call, the lists kept while valid
-        builds.append(sph._lists)
-        got, ref = listed_pairs(sph), brute_pairs(sph)
-        missing = [k for k in range(len(ref)) if not ref[k] <= got[k]]
+        st = sph._store
+        missing = rows_missing_pairs(sph._lists, st["x"], st["y"], st["h"], sph._walls)
         assert not missing, f"pairs missing from the kept lists of {len(missing)} particles"
-    # the check above is only worth something if lists were actually kept: the
-    # positions at the last build differ from the current ones
-    lists = sph._lists
-    moved = np.hypot(sph._store["x"] - lists._x0, sph._store["y"] - lists._y0)
-    assert moved.max() > 0.0
-    if outlet:  # particles left while the lists were kept
-        assert sph.water_budget["removed"] > 0.0 and lists.slots.size < lists.n_sorted - lists.gslots.size
+        # the check is only worth something if lists were actually kept: the
+        # positions at the last build differ from the current ones, and (with
+        # the outlet) particles left while they were kept
+        lists = sph._lists
+        moved.append(np.hypot(sph._store["x"] - lists._x0, sph._store["y"] - lists._y0).max())
+        left.append(lists.slots.size < lists.n_sorted - lists.gslots.size)
+    assert sum(m > 0.0 for m in moved) >= 3, moved
+    if outlet:
+        assert sph.water_budget["removed"] > 0.0 and any(left)
 
 
 @pytest.mark.parametrize("outlet", [False, True], ids=["closed", "outlet"])
@@ -112,11 +151,12 @@ def test_results_do_not_depend_on_the_skin_beyond_round_off(outlet):
     assert (ba["removed"] > 0.0) == outlet
 
 
-@pytest.mark.parametrize("skin", [-0.1, np.nan, np.inf])
-def test_a_bad_skin_is_refused(skin):
+@pytest.mark.parametrize("name", ["neighbour_skin", "neighbour_steps"])
+@pytest.mark.parametrize("value", [-0.1, np.nan, np.inf])
+def test_a_bad_skin_or_list_lifetime_is_refused(name, value):
     grid = closed_box((6, 6), 1.0, (0.0, 0.0), lambda x, y: 0.0 * x)
-    with pytest.raises(ValueError, match="neighbour_skin"):
-        ShallowWaterSPH(grid, neighbour_skin=skin)
+    with pytest.raises(ValueError, match=name):
+        ShallowWaterSPH(grid, **{name: value})
 
 
 def test_pair_table_matches_its_definition():
