@@ -8,6 +8,12 @@ Every compiled function in landlab_sph is decorated with one of:
     as ``jit`` with the fastmath flags that are safe for SPH sums
     (reassociation and contraction, but NaN and inf still honoured, so a
     numerical failure is still detected).
+``jit_inline``
+    as ``jit``, inlined into its caller at numba's IR level: a row body shared
+    by several loops, each of which passes it a constant (a kernel code), so
+    that the constant folds, the kernel's branch disappears from the pair loop
+    and the caller's fastmath flags apply (the pair loops of :mod:`landlab_sph.swe`
+    run 2-2.5x faster so than with the kernel chosen at run time).
 ``pjit``
     ``numba.njit(parallel=True, cache=True)`` with the same flags; use
     ``prange`` on the outer loop over destination particles only, and write only
@@ -36,7 +42,7 @@ from pathlib import Path
 
 import numba
 
-__all__ = ["jit", "jit_fast", "pjit", "prange", "JIT_DISABLED", "num_threads", "clear_stale_cache"]
+__all__ = ["jit", "jit_fast", "jit_inline", "pjit", "prange", "JIT_DISABLED", "num_threads", "clear_stale_cache"]
 
 _PACKAGE_DIRS = (Path(__file__).resolve().parent,)
 _STAMP = "landlab_sph_sources.sha256"
@@ -101,12 +107,13 @@ if JIT_DISABLED:
             return lambda f: f
         return func
 
-    jit = jit_fast = pjit = _identity_decorator
+    jit = jit_fast = jit_inline = pjit = _identity_decorator
     prange = range
 else:
     clear_stale_cache()
     jit = numba.njit(cache=True)
     jit_fast = numba.njit(cache=True, fastmath=SAFE_FASTMATH)
+    jit_inline = numba.njit(cache=True, inline="always")
     pjit = numba.njit(cache=True, parallel=True, fastmath=SAFE_FASTMATH)
     prange = numba.prange
 

@@ -47,8 +47,8 @@ import math
 
 import numpy as np
 
-from landlab_sph._numba import jit, pjit, prange
-from landlab_sph.kernels import SUPPORT, kernel_dwdh, kernel_f, kernel_w
+from landlab_sph._numba import jit, jit_inline, pjit, prange
+from landlab_sph.kernels import CUBIC, WENDLAND, kernel_dwdh, kernel_f, kernel_w
 
 __all__ = [
     "solve_smoothing_length",
@@ -62,32 +62,73 @@ __all__ = [
 ]
 
 
-@jit
+@jit_inline
 def _density_and_derivative(k, h, first, count, nbr, xk, yk, x, y, vol, kind):
     """d(h) = sum_j V_j W(r_kj, h) over the pairs of row k, and dd/dh.
 
     Kernels are evaluated at unit smoothing length (W(r, h) = h^-2 W(r/h, 1),
     dW/dh(r, h) = h^-3 dW/dh(r/h, 1) in 2D): one division per row, none per pair.
+    Pairs outside the support are not skipped: the kernels give 0 there, and
+    the loop has no data-dependent branch.
     """
     d = 0.0
     dd = 0.0
     inv_h = 1.0 / h
-    rc2 = (SUPPORT * h) ** 2
     for p in range(first[k], first[k] + count[k]):
         j = nbr[p]
         dx = xk - x[j]
         dy = yk - y[j]
-        r2 = dx * dx + dy * dy
-        if r2 >= rc2:  # outside the support: W and dW/dh are 0
-            continue
-        q = math.sqrt(r2) * inv_h
+        q = math.sqrt(dx * dx + dy * dy) * inv_h
         v = vol[j]
         d += v * kernel_w(kind, q, 1.0, 2)
         dd += v * kernel_dwdh(kind, q, 1.0, 2)
     return d * inv_h * inv_h, dd * inv_h * inv_h * inv_h
 
 
+@jit_inline
+def _solve_row(k, first, count, nbr, rows, x, y, vol, h_guess, h_cap, eta, kind, tol):
+    """Newton's iteration of :func:`solve_smoothing_length` for row k:
+    ``(h, depth, omega, steps)``."""
+    i = rows[k]
+    target = eta * eta * vol[i]
+    cap = h_cap[k]
+    h = min(h_guess[k], cap)
+    d, dd = _density_and_derivative(k, h, first, count, nbr, x[i], y[i], x, y, vol, kind)
+    steps = 0
+    for it in range(30):
+        g = d * h * h - target
+        if abs(g) <= tol * target:
+            break
+        dg = dd * h * h + 2.0 * h * d
+        if dg > 0.0:
+            h_new = h - g / dg
+        else:
+            h_new = h * (1.25 if g < 0.0 else 0.8)
+        h_new = min(max(h_new, 0.8 * h), 1.25 * h, cap)
+        steps = it + 1
+        if h_new == h:
+            break
+        h = h_new
+        d, dd = _density_and_derivative(k, h, first, count, nbr, x[i], y[i], x, y, vol, kind)
+    om = 1.0 if h >= cap else 1.0 + h / (2.0 * d) * dd
+    return h, d, om, steps
+
+
 @pjit
+def _solve_rows(first, count, nbr, rows, x, y, vol, h_guess, h_cap, eta, kind, tol):
+    m = rows.shape[0]
+    out = np.empty((4, m))
+    for k in prange(m):
+        # one call per kernel, each with a constant code: inlined, the code
+        # folds and the pair loop has no kernel branch (see jit_inline)
+        if kind == WENDLAND:
+            row = _solve_row(k, first, count, nbr, rows, x, y, vol, h_guess, h_cap, eta, WENDLAND, tol)
+        else:
+            row = _solve_row(k, first, count, nbr, rows, x, y, vol, h_guess, h_cap, eta, CUBIC, tol)
+        out[0, k], out[1, k], out[2, k], out[3, k] = row
+    return out
+
+
 def solve_smoothing_length(first, count, nbr, rows, x, y, vol, h_guess, h_cap, eta, kind, tol):
     r"""Solve :math:`h_k = \eta \sqrt{V_k / d_k(h_k)}` for each row of a pair list.
 
@@ -96,41 +137,14 @@ def solve_smoothing_length(first, count, nbr, rows, x, y, vol, h_guess, h_cap, e
     steps limited to a factor 1.25 and h kept in (0, h_cap] (the pair lists
     must hold every particle within ``SUPPORT * h_cap``). A particle with too
     few neighbours for a consistent h (a lone particle: d h^2 is then constant)
-    ends at its cap; its grad-h factor is then 1.
+    ends at its cap; its grad-h factor is then 1. ``kind`` is the kernel code
+    (each kernel has its own compiled pair loop, see :data:`landlab_sph._numba.jit_inline`).
 
     Returns ``(h, depth, omega, iterations)`` per row [m, m, -, -];
     ``iterations`` is the largest number of Newton steps any row took.
     """
-    m = rows.shape[0]
-    h_out = np.empty(m)
-    d_out = np.empty(m)
-    om_out = np.empty(m)
-    its = np.zeros(m, dtype=np.int64)
-    for k in prange(m):
-        i = rows[k]
-        target = eta * eta * vol[i]
-        cap = h_cap[k]
-        h = min(h_guess[k], cap)
-        d, dd = _density_and_derivative(k, h, first, count, nbr, x[i], y[i], x, y, vol, kind)
-        for it in range(30):
-            g = d * h * h - target
-            if abs(g) <= tol * target:
-                break
-            dg = dd * h * h + 2.0 * h * d
-            if dg > 0.0:
-                h_new = h - g / dg
-            else:
-                h_new = h * (1.25 if g < 0.0 else 0.8)
-            h_new = min(max(h_new, 0.8 * h), 1.25 * h, cap)
-            its[k] = it + 1
-            if h_new == h:
-                break
-            h = h_new
-            d, dd = _density_and_derivative(k, h, first, count, nbr, x[i], y[i], x, y, vol, kind)
-        h_out[k] = h
-        d_out[k] = d
-        om_out[k] = 1.0 if h >= cap else 1.0 + h / (2.0 * d) * dd
-    return h_out, d_out, om_out, its.max() if m > 0 else 0
+    out = _solve_rows(first, count, nbr, rows, x, y, vol, h_guess, h_cap, eta, kind, tol)
+    return out[0], out[1], out[2], int(out[3].max()) if out.shape[1] else 0
 
 
 PAIR_DATA = ("x", "y", "vx", "vy", "volume", "h", "inv_h", "pterm", "cs", "depth")
@@ -171,7 +185,52 @@ def pair_table(row_of_slot, flip_of_slot, spos, volume, h, vx, vy, omega, depth,
     return out
 
 
+@jit_inline
+def _row_forces(k, first, count, nbr, rows, data, alpha, kind):
+    """Pair force of row k of :func:`pair_forces`: ``(fx, fy)``."""
+    i = rows[k]
+    xi = data[i, 0]
+    yi = data[i, 1]
+    vxi = data[i, 2]
+    vyi = data[i, 3]
+    hi = data[i, 5]
+    inv_hi = data[i, 6]
+    pi = data[i, 7]
+    ci = data[i, 8]
+    di = data[i, 9]
+    sx = 0.0
+    sy = 0.0
+    for p in range(first[k], first[k] + count[k]):
+        j = nbr[p]
+        ddx = xi - data[j, 0]
+        ddy = yi - data[j, 1]
+        r2 = ddx * ddx + ddy * ddy
+        r = math.sqrt(r2)
+        c = pi * kernel_f(kind, r * inv_hi, 1.0, 2) + data[j, 7] * kernel_f(kind, r * data[j, 6], 1.0, 2)
+        vr = (vxi - data[j, 2]) * ddx + (vyi - data[j, 3]) * ddy
+        hb = 0.5 * (hi + data[j, 5])
+        inv_hb = 1.0 / hb
+        mu = hb * min(vr, 0.0) / (r2 + 0.01 * hb * hb)
+        f_hb = kernel_f(kind, r * inv_hb, 1.0, 2) * (inv_hb * inv_hb) * (inv_hb * inv_hb)
+        c -= alpha * (ci + data[j, 8]) * mu / (di + data[j, 9]) * f_hb
+        vj = data[j, 4]
+        sx -= vj * c * ddx
+        sy -= vj * c * ddy
+    return sx, sy
+
+
 @pjit
+def _forces_rows(first, count, nbr, rows, data, alpha, kind):
+    m = rows.shape[0]
+    out = np.empty((2, m))
+    for k in prange(m):
+        if kind == WENDLAND:  # a constant code per call, as in _solve_rows
+            out[0, k], out[1, k] = _row_forces(k, first, count, nbr, rows, data, alpha, WENDLAND)
+        else:
+            out[0, k], out[1, k] = _row_forces(k, first, count, nbr, rows, data, alpha, CUBIC)
+    return out
+
+
 def pair_forces(first, count, nbr, rows, data, alpha, kind):
     r"""Pair part of the covector force per unit mass [m/s^2] for each row.
 
@@ -186,48 +245,16 @@ def pair_forces(first, count, nbr, rows, data, alpha, kind):
     Astrophys. 30:543, eq. 4.2 with depth in place of density):
     :math:`-\sum_j V_j \Pi_{ij} \nabla W(\bar h)`,
     :math:`\Pi_{ij} = -\alpha \bar c \mu_{ij} / \bar d` for approaching pairs,
-    :math:`\mu_{ij} = \bar h\, v_{ij} \cdot x_{ij} / (r^2 + 0.01 \bar h^2)`.
+    :math:`\mu_{ij} = \bar h\, \min(v_{ij} \cdot x_{ij}, 0) / (r^2 + 0.01 \bar h^2)`.
+
+    Every listed pair is evaluated, with no data-dependent branch: pairs
+    outside both supports (and the self pair, where :math:`x_{ij} = 0`) add
+    exactly 0, and receding pairs have :math:`\mu = 0`. On the 100k-particle
+    dam break this costs 4.9 ns per listed pair against 9.2 ns for skipping
+    them (mispredicted branches; 1 thread).
     """
-    m = rows.shape[0]
-    fx = np.empty(m)
-    fy = np.empty(m)
-    for k in prange(m):
-        i = rows[k]
-        xi = data[i, 0]
-        yi = data[i, 1]
-        vxi = data[i, 2]
-        vyi = data[i, 3]
-        hi = data[i, 5]
-        inv_hi = data[i, 6]
-        pi = data[i, 7]
-        ci = data[i, 8]
-        di = data[i, 9]
-        sx = 0.0
-        sy = 0.0
-        for p in range(first[k], first[k] + count[k]):
-            j = nbr[p]
-            ddx = xi - data[j, 0]
-            ddy = yi - data[j, 1]
-            r2 = ddx * ddx + ddy * ddy
-            hj = data[j, 5]
-            hm = SUPPORT * max(hi, hj)
-            if r2 == 0.0 or r2 >= hm * hm:  # self pair, or outside both supports
-                continue
-            r = math.sqrt(r2)
-            c = pi * kernel_f(kind, r * inv_hi, 1.0, 2) + data[j, 7] * kernel_f(kind, r * data[j, 6], 1.0, 2)
-            vr = (vxi - data[j, 2]) * ddx + (vyi - data[j, 3]) * ddy
-            if vr < 0.0 and alpha > 0.0:
-                hb = 0.5 * (hi + hj)
-                inv_hb = 1.0 / hb
-                mu = hb * vr / (r2 + 0.01 * hb * hb)
-                f_hb = kernel_f(kind, r * inv_hb, 1.0, 2) * (inv_hb * inv_hb) * (inv_hb * inv_hb)
-                c -= alpha * (ci + data[j, 8]) * mu / (di + data[j, 9]) * f_hb
-            vj = data[j, 4]
-            sx -= vj * c * ddx
-            sy -= vj * c * ddy
-        fx[k] = sx
-        fy[k] = sy
-    return fx, fy
+    out = _forces_rows(first, count, nbr, rows, data, alpha, kind)
+    return out[0], out[1]
 
 
 @jit

@@ -1,10 +1,11 @@
-"""Results do not depend on the number of threads (bitwise)."""
+"""Results do not depend on the number of threads, nor on whether the code was just compiled or loaded from numba's cache (bitwise)."""
 
 import os
 import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 SCRIPT = r"""
 import sys, numpy as np, numba
@@ -36,3 +37,44 @@ def test_same_bits_with_one_and_two_threads(tmp_path):
     a = run_with_threads(1, tmp_path)
     b = run_with_threads(2, tmp_path)
     assert np.array_equal(a, b)
+
+
+SWE_SCRIPT = r"""
+import sys, numpy as np
+from landlab_sph.components import ShallowWaterSPH
+from landlab_sph.setups import closed_box, lattice
+grid = closed_box((20, 20), 0.2, (-0.2, -0.2), lambda x, y: 0.05 * np.sin(x) * np.cos(y))
+sph = ShallowWaterSPH(grid, kernel=sys.argv[2], mannings_n=0.01)
+x, y = lattice(-0.1, 1.5, -0.1, 1.5, 0.1)
+sph.add_particles(x, y, 0.01)
+for _ in range(3):
+    sph.run_one_step(15 * sph.calc_time_step())
+st = sph._store
+o = np.argsort(st.ids)
+np.save(sys.argv[1], np.concatenate([st[k][o] for k in ("x", "y", "vx", "vy", "h", "depth")]))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "kernel",
+    [
+        "wendland",
+        pytest.param("cubic", marks=pytest.mark.xfail(
+            strict=True, reason="with the cubic spline, the process that compiles the code and the ones that load it "
+            "from numba's cache differ in the last bits of ~3 % of the values (pre-existing, found 2026-12-18; the "
+            "cause, somewhere in numba's code generation, is not found)")),
+    ],
+)
+def test_a_fresh_compile_and_the_cached_code_give_the_same_bits(kernel, tmp_path):
+    """A ShallowWaterSPH run in a process that compiles everything (an empty
+    NUMBA_CACHE_DIR) and in one that loads it from that cache."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "NUMBA_NUM_THREADS": "1"}
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"swe{k}.npy"
+        res = subprocess.run([sys.executable, "-c", SWE_SCRIPT, str(out), kernel], env=env, capture_output=True,
+                             text=True)
+        assert res.returncode == 0, res.stderr
+        outs.append(np.load(out))
+    assert np.array_equal(outs[0], outs[1])
