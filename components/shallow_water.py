@@ -29,7 +29,7 @@ from landlab_sph.swe import (
 from landlab_sph.swe_pairs import SurfacePairs, motion_allowance
 from landlab_sph.swe_sediment import SedimentParameters, SuspendedSediment
 from landlab_sph.terrain import bicubic_coefficients, fill_solid, sample_bed
-from landlab_sph.walls import OPEN, WALL, classify_nodes, keep_out_of_walls, node_kinds_at
+from landlab_sph.walls import OPEN, WALL, classify_nodes, keep_out_of_walls, node_kinds_at, wall_clearance
 
 _PARTICLE_FIELDS = {
     "x": np.float64,
@@ -344,7 +344,7 @@ class ShallowWaterSPH(Component):
         self._y0 = float(grid.y_of_node[0])
         self._shape = grid.shape
         self._node_kind = classify_nodes(grid.status_at_node, self._shape)
-        self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy)
+        self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy, wall_clearance(self._node_kind))
         self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
         self._read_bed()
 
@@ -355,6 +355,7 @@ class ShallowWaterSPH(Component):
         self._forces_valid = False
         self._sorted = None
         self._lists = None  # pair lists, kept while valid
+        self._list_buffer = None  # their storage, reused by the next build (its contents never matter)
         self._init_sediment(
             erosion_coefficient=erosion_coefficient, critical_shear_stress=critical_shear_stress,
             erosion_exponent=erosion_exponent, grain_size=grain_size, sediment_density=sediment_density,
@@ -928,6 +929,7 @@ class ShallowWaterSPH(Component):
         """
         st = self._store
         lists = self._lists
+        buffer = self._list_buffer  # overwritten by a rebuild: the old lists are then of no use
         limit = None if lists is None else lists.limits(st.ids, st["x"], st["y"])
         if limit is not None:
             lists.move(st["x"], st["y"])
@@ -943,7 +945,8 @@ class ShallowWaterSPH(Component):
                 if h_cap is None:
                     h_cap = self._smoothing_length_caps(st["h"])
                 lists = SurfacePairs(st["x"], st["y"], h_cap, self._allowances(h_cap), st["volume"], st.ids,
-                                     self._walls)
+                                     self._walls, buffer)
+                buffer = self._list_buffer = lists.buffer
                 st.reorder(lists.real)  # real particles in cell order (locality); ghosts follow
                 guess = guess[lists.real]
                 limit = lists.limits(st.ids, st["x"], st["y"])

@@ -117,7 +117,9 @@ class SurfacePairs:
     ids : ndarray
         Particle ids (the lists belong to these particles, see :meth:`limits`).
     walls : tuple
-        ``(kind, x0, y0, dx, dy)`` of :func:`landlab_sph.walls.mirror_ghosts`.
+        ``(kind, x0, y0, dx, dy[, clearance])`` of :func:`landlab_sph.walls.mirror_ghosts`.
+    buffer : ndarray of int32, optional
+        Storage for the lists (:attr:`buffer` of lists no longer in use).
 
     After construction, :attr:`real` is the cell order: the caller reorders its
     particles by it (``store.reorder(pairs.real)``); every per-row array here
@@ -133,6 +135,8 @@ class SurfacePairs:
         one row per real particle.
     slots : ndarray
         Sorted index of each real particle.
+    buffer : ndarray
+        The storage the lists are written in, for the next build.
     search : tuple
         The sorted search structure; ``search[0]`` holds the current sorted
         positions (see :meth:`move`).
@@ -146,7 +150,7 @@ class SurfacePairs:
         bit 1: y). Slots of particles that left take row 0 (they have no volume).
     """
 
-    def __init__(self, x, y, h_cap, allowance, volume, ids, walls):
+    def __init__(self, x, y, h_cap, allowance, volume, ids, walls, buffer=None):
         n = x.size
         r_cap = SUPPORT * h_cap
         gx, gy, gsrc, gflip = mirror_ghosts(x, y, r_cap + allowance, *walls)
@@ -156,7 +160,9 @@ class SurfacePairs:
         order, search = build_search(all_xy, all_radius, allowance=all_allowance)
         slots = np.flatnonzero(order < n)
         real = order[slots]
-        self.pairs = query_pairs(search, search[0][slots], all_radius[real], all_allowance[real])
+        *self.pairs, self.buffer = query_pairs(search, search[0][slots], all_radius[real], all_allowance[real],
+                                               buffer, storage=True)
+        self.pairs = tuple(self.pairs)
         self.real = real
         self.slots = slots
         self.search = search

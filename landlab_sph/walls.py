@@ -29,6 +29,7 @@ The ``kind`` raster (ny, nx) int8 is built by :func:`classify_nodes`:
 import math
 
 import numpy as np
+from scipy import ndimage
 
 from landlab_sph._numba import jit, pjit, prange
 
@@ -39,6 +40,7 @@ __all__ = [
     "OUTSIDE",
     "classify_nodes",
     "mirror_ghosts",
+    "wall_clearance",
     "keep_out_of_walls",
     "node_kind_at",
     "node_kinds_at",
@@ -133,11 +135,25 @@ def _axis_images(pos, radius, lo, hi, images, flipped):
     return n
 
 
+def wall_clearance(kind):
+    """For each node of the ``kind`` raster, the distance in nodes (the larger
+    of the x and y index differences) to the nearest WALL node; ``max(shape)``
+    where there is none. A particle in the square of node (j, i) has no wall
+    face within ``(clearance[j, i] - 1) * min(dx, dy)`` along either axis."""
+    walls = kind == WALL
+    if not walls.any():
+        return np.full(kind.shape, max(kind.shape), dtype=np.int64)
+    return ndimage.distance_transform_cdt(~walls, metric="chessboard").astype(np.int64)
+
+
 @jit
-def _ghosts_of(x, y, radius, kind, x0, y0, dx, dy, gx, gy, flip, k0, write):
+def _ghosts_of(x, y, radius, kind, clear, x0, y0, dx, dy, gx, gy, flip, k0, write):
     """The ghosts of one particle: the images along x, along y, and their
     combinations (at concave corners); written from ``k0`` if ``write``;
     returns their number."""
+    i, j = _node(x, y, x0, y0, dx, dy)
+    if 0 <= i < kind.shape[1] and 0 <= j < kind.shape[0] and (clear[j, i] - 1) * min(dx, dy) >= radius:
+        return 0  # most particles: no wall near (one look-up instead of four searches)
     x_lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, -1)
     x_hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, 1)
     y_lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, -1)
@@ -163,20 +179,30 @@ def _ghosts_of(x, y, radius, kind, x0, y0, dx, dy, gx, gy, flip, k0, write):
     return k - k0
 
 
-@pjit
-def mirror_ghosts(x, y, radius, kind, x0, y0, dx, dy):
+def mirror_ghosts(x, y, radius, kind, x0, y0, dx, dy, clearance=None):
     """Mirror particles across the wall faces within each particle's radius.
+
+    ``clearance`` is :func:`wall_clearance` of ``kind`` (computed here if not
+    given; pass it when calling often).
 
     Returns ``(gx, gy, src, flip)``: ghost positions [m], the index of the
     particle each mirrors, and which velocity components it reverses
     (bit 0: x, bit 1: y).
     """
+    if clearance is None:
+        clearance = wall_clearance(kind)
+    return _mirror_ghosts(x, y, radius, kind, clearance, x0, y0, dx, dy)
+
+
+@pjit
+def _mirror_ghosts(x, y, radius, kind, clear, x0, y0, dx, dy):
     n = x.shape[0]
     count = np.zeros(n + 1, dtype=np.int64)
     dummy = np.zeros(0)
     dummy_flip = np.zeros(0, dtype=np.int8)
     for i in prange(n):
-        count[i + 1] = _ghosts_of(x[i], y[i], radius[i], kind, x0, y0, dx, dy, dummy, dummy, dummy_flip, 0, False)
+        count[i + 1] = _ghosts_of(x[i], y[i], radius[i], kind, clear, x0, y0, dx, dy, dummy, dummy, dummy_flip, 0,
+                                  False)
     offset = np.cumsum(count)
     m = offset[-1]
     gx = np.empty(m)
@@ -184,7 +210,7 @@ def mirror_ghosts(x, y, radius, kind, x0, y0, dx, dy):
     flip = np.empty(m, dtype=np.int8)
     src = np.empty(m, dtype=np.int64)
     for i in prange(n):
-        _ghosts_of(x[i], y[i], radius[i], kind, x0, y0, dx, dy, gx, gy, flip, offset[i], True)
+        _ghosts_of(x[i], y[i], radius[i], kind, clear, x0, y0, dx, dy, gx, gy, flip, offset[i], True)
         for k in range(offset[i], offset[i + 1]):
             src[k] = i
     return gx, gy, src, flip

@@ -45,3 +45,24 @@ def test_narrow_channels_see_the_infinite_lattice(rows, per_cell, eta, excess):
     assert expected / depth - 1.0 == pytest.approx(excess, abs=1e-5)
     np.testing.assert_allclose(st["depth"], expected, rtol=1e-9)
     assert np.max(np.hypot(st["vx"], st["vy"])) < 1e-9
+
+
+def test_the_clearance_shortcut_gives_the_same_ghosts_as_the_full_search():
+    """mirror_ghosts skips particles whose node is farther from every wall than
+    their radius (wall_clearance); a clearance of 0 everywhere makes it search
+    the faces of every particle. Random interior walls, radii up to 3 cells."""
+    from landlab_sph.walls import WALL, mirror_ghosts, wall_clearance
+
+    rng = np.random.default_rng(3)
+    kind = np.zeros((30, 40), dtype=np.int8)
+    kind[rng.random(kind.shape) < 0.03] = WALL
+    kind[0], kind[-1], kind[:, 0], kind[:, -1] = WALL, WALL, WALL, WALL
+    x, y = rng.uniform(0.5, 38.5, 3000), rng.uniform(0.5, 28.5, 3000)
+    radius = 3.0 * rng.random(3000) ** 2
+    clear = wall_clearance(kind)
+    assert clear.max() > 2  # the shortcut is taken somewhere
+    fast = mirror_ghosts(x, y, radius, kind, 0.0, 0.0, 1.0, 1.0, clear)
+    full = mirror_ghosts(x, y, radius, kind, 0.0, 0.0, 1.0, 1.0, np.zeros_like(clear))
+    assert fast[0].size > 100
+    for a, b in zip(fast, full):
+        np.testing.assert_array_equal(a, b)
