@@ -171,7 +171,7 @@ class ShallowWaterSPH(Component):
         allowance also covers the distance it would go in that many sub-steps
         at its velocity and acceleration, up to half its support radius. So
         water at rest keeps tight lists and a fast front does not force a
-        rebuild every few steps (100k-particle dam break: 1.2x the
+        rebuild every few steps (100k-particle dam break: 1.1-1.3x the
         particle-steps/s of a uniform skin of 0.25). 0: the skin alone.
     gravity : float, optional
         Gravitational acceleration [m/s^2].
