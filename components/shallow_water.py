@@ -21,7 +21,7 @@ from landlab_sph.swe import (
     accelerations,
     apply_friction,
     energy,
-    interpolate_to_nodes,
+    cell_means_at_nodes,
     pair_forces,
     solve_smoothing_length,
     stable_time_step,
@@ -91,6 +91,12 @@ class ShallowWaterSPH(Component):
     accelerates at g sin(theta) along it), with Manning friction (implicit) and
     artificial viscosity for bores. See :mod:`landlab_sph.swe` for the equations.
 
+    The output fields at open nodes are means over each node's cell: the depth
+    of the SPH field averaged over the cell [m], its volume-weighted mean
+    speed [m/s] and the discharge depth x speed x dx [m^3/s]
+    (:func:`landlab_sph.swe.cell_means_at_nodes`); closed and outlet nodes
+    read 0.
+
     Boundaries come from ``status_at_node``: CLOSED nodes are walls (mirror
     particles restore the kernel next to them and particles are reflected off
     them); FIXED_VALUE and FIXED_GRADIENT nodes are outlets, where particles
@@ -148,8 +154,8 @@ class ShallowWaterSPH(Component):
         (below ~1.4 a square lattice of Wendland particles is unstable). 2
         gives ~50 and a 4x smaller lattice ripple of the depth (at points
         midway between lattice rows -0.08 % instead of -0.32 %; +0.12 % instead
-        of +0.52 % at the particles), and converges faster where that ripple
-        dominates the error (Ritter's dam break: order 0.8-0.9 instead of 0.6-0.7).
+        of +0.52 % at the particles), for about 1.8x the work per sub-step
+        (Ritter's dam break at h0/40: L1 0.40 % instead of 0.56 %).
     viscosity : float, optional
         Artificial-viscosity coefficient alpha >= 0 (shock capturing).
     max_smoothing_length : float, optional
@@ -1096,10 +1102,11 @@ class ShallowWaterSPH(Component):
         st = self._store
         nodes = np.flatnonzero(self._node_kind.ravel() == OPEN)
         xy = np.column_stack([grid.x_of_node[nodes], grid.y_of_node[nodes]])
-        pairs = query_pairs(search, xy, np.zeros(nodes.size))
-        dn, ux, uy = interpolate_to_nodes(
-            *pairs, xy[:, 0], xy[:, 1], search[0][:, 0], search[0][:, 1], V, H, combined(st["vx"], 1),
-            combined(st["vy"], 2), self._kind,
+        half_diagonal = 0.5 * np.hypot(self._dx, self._dy)  # the lists hold what reaches the cell
+        pairs = query_pairs(search, xy, np.zeros(nodes.size), np.full(nodes.size, half_diagonal))
+        dn, ux, uy = cell_means_at_nodes(
+            *pairs, xy[:, 0], xy[:, 1], self._dx, self._dy, search[0][:, 0], search[0][:, 1], V, H,
+            combined(st["vx"], 1), combined(st["vy"], 2), self._kind,
         )
         d = np.zeros(grid.number_of_nodes)
         ux_all = np.zeros_like(d)

@@ -58,7 +58,7 @@ __all__ = [
     "apply_friction",
     "energy",
     "stable_time_step",
-    "interpolate_to_nodes",
+    "cell_means_at_nodes",
 ]
 
 
@@ -378,27 +378,46 @@ def stable_time_step(h, depth, vx, vy, ax, ay, bx, by, g, cfl, alpha, cell):
     return out.min() if n > 0 else np.inf
 
 
-@pjit
-def interpolate_to_nodes(first, count, nbr, qx, qy, x, y, vol, h, vx, vy, kind):
-    r"""SPH fields at query points (grid nodes) from their radius-0 pair lists.
+_GAUSS = 0.5 / math.sqrt(3.0)
+"""Offset of the 2-point Gauss-Legendre abscissae from a cell's centre, in units of its side."""
 
-    Depth :math:`d(x) = \sum_j V_j W(|x - x_j|, h_j)` [m] and the
-    Shepard-normalised velocity :math:`\sum_j V_j W v_j / \sum_j V_j W` [m/s];
-    zero where no particle reaches.
+
+@pjit
+def cell_means_at_nodes(first, count, nbr, qx, qy, dx, dy, x, y, vol, h, vx, vy, kind):
+    r"""SPH fields averaged over the cells of grid nodes [m, m/s].
+
+    The mean over the ``dx`` by ``dy`` cell centred on node q of the depth
+    field :math:`d(x) = \sum_j V_j W(|x - x_j|, h_j)`, and the cell's
+    volume-weighted mean velocity :math:`\int d\,v / \int d`, by the 2 x 2
+    Gauss-Legendre rule (exact for bilinear fields). A point value at the node
+    would carry the lattice ripple of the SPH sum (at the default smoothing
+    factor 1.5, still water reads 0.32 % low midway between particle rows,
+    where the nodes of Ritter's channel sit, and 0.52 % high at the
+    particles); over a cell the ripple averages out, and Ritter's dam break
+    converges at order 0.8 instead of 0.6 (``tests/test_shallow_water_validation.py``).
+    The pair lists are those of the nodes with an allowance of the cell's
+    half-diagonal (:func:`landlab_sph.pairlist.query_pairs`), so that they hold
+    every particle whose support reaches the cell. Zero where none does.
     """
     n = qx.shape[0]
     depth = np.zeros(n)
     ux = np.zeros(n)
     uy = np.zeros(n)
+    ox = _GAUSS * dx
+    oy = _GAUSS * dy
     for q in prange(n):
         s = 0.0
         su = 0.0
         sv = 0.0
         for p in range(first[q], first[q] + count[q]):
             j = nbr[p]
-            dx = qx[q] - x[j]
-            dy = qy[q] - y[j]
-            w = vol[j] * kernel_w(kind, math.sqrt(dx * dx + dy * dy), h[j], 2)
+            ex = qx[q] - x[j]
+            ey = qy[q] - y[j]
+            w = 0.0
+            for px in (ex - ox, ex + ox):
+                for py in (ey - oy, ey + oy):
+                    w += kernel_w(kind, math.sqrt(px * px + py * py), h[j], 2)
+            w *= 0.25 * vol[j]
             s += w
             su += w * vx[j]
             sv += w * vy[j]

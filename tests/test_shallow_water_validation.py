@@ -153,9 +153,9 @@ def ritter_error(spacing, smoothing_factor=1.5):
 
 def test_ritter_dry_bed_dam_break_coarse():
     """h0 = 1 m, t = 10 s, spacing h0/5: relative L1 of depth on [-50, 70] m
-    (measured 2.95 %, 2.99 % before the pair lists' motion allowances; in a
-    channel 16 particles wide 3.46 % at its coarser nodes, 2.9 % on a fine
-    line in both) and the leading particle's lag
+    (measured 2.85 % with the node fields as cell means, 2.95 % as point
+    values; in a channel 16 particles wide 3.46 % at its coarser nodes, 2.9 %
+    on a fine line in both, as point values) and the leading particle's lag
     behind the exact front (17.7 m: the thin front lags; see the slow tests)."""
     error, front = ritter_error(0.2)
     assert error < 0.035
@@ -174,7 +174,7 @@ def orders_of(errors):
 @pytest.mark.slow
 def test_ritter_dry_bed_dam_break_converges():
     """Spacings h0/10, h0/20, h0/40: L1 <= 5% at h0/40 and it decreases at each
-    refinement (measured 1.80, 1.07, 0.72 %)."""
+    refinement (measured 1.70, 1.00, 0.56 %)."""
     errors = ritter_errors_fine()
     assert errors[-1] <= 0.05
     assert errors[0] > errors[1] > errors[2], errors
@@ -183,17 +183,18 @@ def test_ritter_dry_bed_dam_break_converges():
 @pytest.mark.slow
 def test_ritter_order_of_convergence_reaches_0_7_at_smoothing_factor_2():
     """With eta = 2 (~50 neighbours) the lattice ripple of the depth sum is 4x
-    smaller than at the default 1.5 (-0.08 % against -0.32 % midway between
-    lattice rows, where the nodes sit), and the L1 converges at order >= 0.7
-    over h0/10, h0/20, h0/40 (measured 1.46, 0.79, 0.42 %: orders 0.89, 0.92)."""
+    smaller than at the default 1.5 (+0.12 % against +0.52 % at the
+    particles), and the L1 converges at order >= 0.7 over h0/10, h0/20, h0/40
+    (measured 1.40, 0.77, 0.40 %: orders 0.85, 0.95)."""
     errors = ritter_errors_fine(2.0)
     assert errors[-1] <= 0.05
     assert np.all(orders_of(errors) >= 0.7), errors
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="observed orders 0.75 and 0.57 at the default eta = 1.5: the nodes, midway "
-                   "between lattice rows, read still water 0.32 % low at every spacing (a floor of ~0.25 % of L1), "
-                   "and the thin front lags; see issue 3")
 def test_ritter_order_of_convergence_reaches_0_7():
+    """At the default eta = 1.5, over h0/10, h0/20, h0/40 (measured orders 0.76
+    and 0.84). The node fields are cell means: as point values at the nodes,
+    which sit midway between lattice rows where still water reads 0.32 % low,
+    the orders were 0.75 and 0.57 (L1 1.80, 1.07, 0.72 %)."""
     assert np.all(orders_of(ritter_errors_fine()) >= 0.7), ritter_errors_fine()
