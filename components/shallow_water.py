@@ -553,10 +553,13 @@ class ShallowWaterSPH(Component):
     def calc_time_step(self):
         """The internal stable step [s] for the current state."""
         self._ensure_forces()
-        st = self._store
-        if len(st) == 0:
+        if len(self._store) == 0:
             return np.inf
-        ax, ay = self._accelerations(st["vx"], st["vy"])
+        return self._stable_step(*self._accelerations(self._store["vx"], self._store["vy"]))
+
+    def _stable_step(self, ax, ay):
+        """The stable step [s] of the store's state with accelerations ``ax, ay``."""
+        st = self._store
         return stable_time_step(
             st["h"], st["depth"], st["vx"], st["vy"], ax, ay, st["bx"], st["by"], self._g, self._cfl,
             self._alpha, min(self._dx, self._dy),
@@ -918,8 +921,7 @@ class ShallowWaterSPH(Component):
             return floor * r_cap
         st = self._store
         ax, ay = self._accelerations(st["vx"], st["vy"])
-        dt = stable_time_step(st["h"], st["depth"], st["vx"], st["vy"], ax, ay, st["bx"], st["by"], self._g,
-                              self._cfl, self._alpha, min(self._dx, self._dy))
+        dt = self._stable_step(ax, ay)  # of the last force pass (no new one: this is part of it)
         horizon = self._list_steps * dt if np.isfinite(dt) else 0.0
         return motion_allowance(r_cap, st["vx"], st["vy"], ax, ay, horizon, floor, max(floor, _ALLOWANCE_CEILING))
 

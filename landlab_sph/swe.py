@@ -171,7 +171,7 @@ def solve_smoothing_length(first, count, nbr, rows, x, y, vol, h_guess, h_cap, e
     (each kernel has its own compiled pair loop, see :data:`landlab_sph._numba.jit_inline`).
 
     The rows are solved in two parallel passes: the depth at every row's first
-    guess, then the iteration of the rows that did not converge there (12 %
+    guess, then the iteration of the rows that did not converge there (13 %
     on the 100k-particle dam break), so that the threads share those evenly
     (they gather where the water moves; one pass over all rows ran 1.3x
     faster on 2 threads than on 1, the two passes 1.7x).
@@ -263,7 +263,7 @@ def _forces_rows(first, count, nbr, rows, data, alpha, kind):
     m = rows.shape[0]
     out = np.empty((2, m))
     for k in prange(m):
-        if kind == WENDLAND:  # a constant code per call, as in _solve_rows
+        if kind == WENDLAND:  # a constant code per call, as in _solve_first
             out[0, k], out[1, k] = _row_forces(k, first, count, nbr, rows, data, alpha, WENDLAND)
         else:
             out[0, k], out[1, k] = _row_forces(k, first, count, nbr, rows, data, alpha, CUBIC)

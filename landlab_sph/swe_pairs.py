@@ -160,9 +160,9 @@ class SurfacePairs:
         order, search = build_search(all_xy, all_radius, allowance=all_allowance)
         slots = np.flatnonzero(order < n)
         real = order[slots]
-        *self.pairs, self.buffer = query_pairs(search, search[0][slots], all_radius[real], all_allowance[real],
-                                               buffer, storage=True)
-        self.pairs = tuple(self.pairs)
+        first, count, nbr, self.buffer = query_pairs(search, search[0][slots], all_radius[real],
+                                                     all_allowance[real], buffer, storage=True)
+        self.pairs = (first, count, nbr)
         self.real = real
         self.slots = slots
         self.search = search

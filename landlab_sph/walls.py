@@ -159,7 +159,7 @@ def _ghosts_of(x, y, radius, kind, clear, x0, y0, dx, dy, gx, gy, flip, k0, writ
     y_lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, -1)
     y_hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, 1)
     if np.isnan(x_lo) and np.isnan(x_hi) and np.isnan(y_lo) and np.isnan(y_hi):
-        return 0  # most particles: no wall in reach (and no allocation)
+        return 0  # near a wall but no face along either axis in reach (and no allocation)
     xs = np.empty(2 * _MAX_IMAGES)
     ys = np.empty(2 * _MAX_IMAGES)
     fxs = np.zeros(2 * _MAX_IMAGES, dtype=np.bool_)
