@@ -17,7 +17,7 @@ from landlab import Component, RasterModelGrid
 from landlab.grid.nodestatus import NodeStatus
 
 from landlab_sph.components._fields import info
-from landlab_sph.cellrows import make_cells
+from landlab_sph.cellrows import make_cells, pair_table
 from landlab_sph.kernels import SUPPORT, WENDLAND
 from landlab_sph.particles import ParticleStore
 from landlab_sph.sediment import concentration_rates, drift_moments, erosion_rates
@@ -155,6 +155,12 @@ class WaterSedimentSPH3D(Component):
         n [-], > 0 (default 1).
     porosity : float, optional
         Bed porosity phi [-], in [0, 1) (default 0.4).
+    neighbour_skin : float, optional
+        Skin of the pair tables [-], in [0, 1], as a fraction of the kernel
+        support 2h (default 0.1): the tables list the pairs within
+        (1 + skin) 2h and are rebuilt when a particle has moved half the skin
+        since their build (0: every sub-step). Results depend on it only through
+        the order of the pair sums (round-off).
     seed : int, optional
         Seed of the jitter of runoff-born particles (default 0).
 
@@ -243,6 +249,7 @@ class WaterSedimentSPH3D(Component):
         shear_constant=1.0e-3,
         shear_exponent=1.0,
         porosity=0.4,
+        neighbour_skin=0.1,
         seed=0,
     ):
         if not isinstance(grid, RasterModelGrid):
@@ -289,6 +296,7 @@ class WaterSedimentSPH3D(Component):
         self._k = _positive("shear_constant", shear_constant, allow_zero=True)
         self._n = _positive("shear_exponent", shear_exponent)
         self._phi = _positive("porosity", porosity, upper=1.0, allow_zero=True, upper_open=True)
+        self._skin = _positive("neighbour_skin", neighbour_skin, upper=1.0, allow_zero=True)
         if not isinstance(seed, (int, np.integer)):
             raise ValueError(f"seed: expected an integer, got {seed!r}")
 
@@ -326,6 +334,9 @@ class WaterSedimentSPH3D(Component):
         self.escaped_count = 0
         """Number of particles that left the grid other than through an outlet cell."""
         self._rates_valid = False
+        self._tables = None  # pair tables of the fluid, see _build_tables
+        self.table_builds = 0
+        """Number of times the pair tables were built."""
         self._z_top = -np.inf
         self._lay_bed()
 
@@ -423,6 +434,7 @@ class WaterSedimentSPH3D(Component):
         self._water["added"] += n * self._vref
         self._sediment["added"] += float((c * self._vref).sum())
         self._rates_valid = False
+        self._tables = None
         if float(xyz[:, 2].max()) > self._z_top - 2.0 * self._h:
             self._lay_bed()
         return ids
@@ -467,7 +479,7 @@ class WaterSedimentSPH3D(Component):
         bpos, accepts = lay_boundary(
             self._zfill, self._status, self._x0, self._y0, self._dx, self._dy, self._s, self._layers, self._z_top
         )
-        order, self._bcells, self._breach = make_cells(bpos, SUPPORT * self._h, _REACH)
+        order, self._bcells, self._breach = make_cells(bpos, self._table_radius, _REACH)
         self._bpos = np.ascontiguousarray(bpos[order])
         self._baccept = np.ascontiguousarray(accepts[order])
         self._bvol = np.full(self._bpos.shape[0], self._vref)
@@ -479,21 +491,52 @@ class WaterSedimentSPH3D(Component):
                 pos[low, 2] = bed[low] + 0.5 * self._s
                 self.guard_count += int(low.sum())
         self._rates_valid = False
+        self._tables = None
 
     # ------------------------------------------------------------------ steps
-    def _evaluate(self, dt_pred):
-        """Sort by cell, then boundary pressure and fluid rates, predicted dt_pred ahead."""
+    @property
+    def _table_radius(self):
+        """Radius of the pair tables and of the cells [m]: the support 2h plus the skin."""
+        return SUPPORT * self._h * (1.0 + self._skin)
+
+    def _build_tables(self):
+        """Sort the fluid by cell and gather its pair tables: the fluid and boundary
+        partners of every fluid particle, and the fluid partners of every boundary particle.
+
+        Until the next build the particles keep this order and these cells,
+        and every pass finds its partners closer than 2h through them: a pair
+        now closer than 2h was closer than 2h (1 + skin) at the build while no
+        particle has moved more than half the skin.
+        """
         st = self._store
-        order, cells, reach = make_cells(st["pos"], SUPPORT * self._h, _REACH)
+        radius = self._table_radius
+        order, cells, reach = make_cells(st["pos"], radius, _REACH)
         st.reorder(order)
         self._cells = (cells, reach)
+        self._table_pos = st["pos"].copy()
+        self._tables = (pair_table(st["pos"], st["pos"], cells, radius, same=True),
+                        pair_table(st["pos"], self._bpos, self._bcells, radius),
+                        pair_table(self._bpos, st["pos"], cells, radius))
+        self.table_builds += 1
+
+    def _tables_stale(self):
+        if self._tables is None:
+            return True
+        moved = self._store["pos"] - self._table_pos
+        return float((moved * moved).sum(axis=1).max()) > (0.5 * self._skin * SUPPORT * self._h) ** 2
+
+    def _evaluate(self, dt_pred):
+        """Boundary pressure and fluid rates, predicted dt_pred ahead (pair tables rebuilt if stale)."""
+        st = self._store
+        if self._tables_stale():
+            self._build_tables()
+        fluid_pairs, boundary_pairs, boundary_fluid = self._tables
         vel, p = predict(st["vel"], st["acc"], st["rho"], st["drho"], dt_pred, self._rho0, self._b)
         rho = st["rho"] + dt_pred * st["drho"]
-        bp, brho = boundary_state(self._bpos, st["pos"], rho, p, self._h, -self._g, self._rho0, self._b, cells, reach)
+        bp, brho = boundary_state(self._bpos, st["pos"], rho, p, self._h, -self._g, self._rho0, self._b, boundary_fluid)
         acc, drho = fluid_rates(
             st["pos"], vel, rho, p, np.full(len(st), self._mass), self._bpos, brho, bp, self._vref,
-            self._h, self._c0, self._rho0, self._alpha, self._alpha_b, self._delta, -self._g,
-            cells, reach, self._bcells, self._breach,
+            self._h, self._c0, self._rho0, self._alpha, self._alpha_b, self._delta, -self._g, fluid_pairs, boundary_pairs,
         )
         st["acc"] = acc
         st["drho"] = drho
@@ -510,6 +553,7 @@ class WaterSedimentSPH3D(Component):
             self._water["outflow"] += int(leave.sum()) * self._vref
             self._sediment["outflow"] += float(st["sed"][leave].sum())
             st.remove(leave)
+            self._tables = None
         if len(st) == 0:
             return
         self._evaluate(0.5 * dt)
@@ -584,11 +628,12 @@ class WaterSedimentSPH3D(Component):
         if runoff is not None and not (np.all(np.isfinite(runoff)) and np.all(runoff >= 0.0)):
             raise ValueError("water__unit_flux_in: expected finite values >= 0")
         fields = {name: self._grid.at_node[name].copy() for name in self._info if name in self._grid.at_node}
-        saved = copy.deepcopy({k: v for k, v in self.__dict__.items() if k != "_grid"})
+        saved = copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in ("_grid", "_tables")})
         try:
             self._advance(dt, runoff)
         except SPHStepError:
             self.__dict__.update(saved)
+            self._tables = None
             for name, values in fields.items():
                 self._grid.at_node[name][:] = values
             raise
@@ -648,6 +693,7 @@ class WaterSedimentSPH3D(Component):
         self._ensure_sound_speed(float(z.max()), 0.0)
         xyz = np.column_stack([x, y, z])
         self._store.add(pos=xyz, vel=0.0, acc=np.array([0.0, 0.0, -self._g]), rho=self._rho0, drho=0.0, sed=0.0)
+        self._tables = None
         if float(z.max()) > self._z_top - 2.0 * self._h:
             self._lay_bed()
 

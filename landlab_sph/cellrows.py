@@ -12,7 +12,12 @@ their own, so that ``neighbours.py`` is untouched):
 * **empty ranges** for a query point outside another set's grid (boundary
   particles looking for fluid, fluid looking for boundary): the range is clipped
   after the reach is applied, so a point farther than the reach from the grid
-  gets no candidates instead of the edge cells.
+  gets no candidates instead of the edge cells;
+* **pair tables** (:func:`pair_table`): the partners of every query point within
+  a radius, gathered once from the cells into compact rows, so that the pair
+  loops that use them test no candidate and have no branch. Built with a radius
+  R + skin, a table (and the cells it came from) stays valid for pairs closer
+  than R while no point has moved more than skin / 2 since.
 
 The cells are those of :func:`landlab_sph.neighbours.build_cells` (x fastest);
 :func:`make_cells` builds them for a search radius and a reach and returns the
@@ -33,10 +38,10 @@ import math
 
 import numpy as np
 
-from landlab_sph._numba import jit
+from landlab_sph._numba import jit, pjit, prange
 from landlab_sph.neighbours import build_cells
 
-__all__ = ["make_cells", "cell_rows", "empty_cells"]
+__all__ = ["make_cells", "cell_rows", "empty_cells", "pair_table"]
 
 
 def make_cells(pos, radius, reach):
@@ -91,3 +96,69 @@ def cell_rows(x, y, z, origin, cell_size, shape, reach):
         return ix0, ix1, iy0, iy1, 0, 0
     iz0, iz1 = _axis(z, origin[2], cell_size, shape[2], reach)
     return ix0, ix1, iy0, iy1, iz0, iz1
+
+
+@jit
+def _partners(qx, qy, qz, skip, spos, origin, cell_size, shape, start, reach, r2max, out, c, write):
+    """Count the partners of one query point from ``c`` on, writing them to ``out[c:]`` if
+    ``write`` is 1 (with 0, ``out`` may hold a single slot); returns the new end.
+
+    Branch-free: every candidate is written and the end advances only for
+    those within reach, so ``out`` needs one slot of slack after the row.
+    """
+    ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(qx, qy, qz, origin, cell_size, shape, reach)
+    for iz in range(iz0, iz1 + 1):
+        for iy in range(iy0, iy1 + 1):
+            row = (iz * shape[1] + iy) * shape[0]
+            for j in range(start[row + ix0], start[row + ix1 + 1]):
+                dx = qx - spos[j, 0]
+                dy = qy - spos[j, 1]
+                dz = qz - spos[j, 2]
+                out[c * write] = j
+                c += (dx * dx + dy * dy + dz * dz < r2max) & (j != skip)
+    return c
+
+
+@pjit
+def _pair_table(qpos, spos, cells, reach, r2max, same):
+    n = qpos.shape[0]
+    origin, cell_size, shape, start = cells
+    count = np.zeros(n, dtype=np.int64)
+    scratch = np.empty(n, dtype=np.int32)  # one slot per query for the counting pass
+    for i in prange(n):
+        count[i] = _partners(qpos[i, 0], qpos[i, 1], qpos[i, 2], i if same else -1, spos, origin, cell_size, shape,
+                             start, reach, r2max, scratch[i:i + 1], 0, 0)
+    first = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        first[i + 1] = first[i] + count[i] + 1  # one slot of slack per row
+    nbr = np.empty(first[n], dtype=np.int32)
+    for i in prange(n):
+        _partners(qpos[i, 0], qpos[i, 1], qpos[i, 2], i if same else -1, spos, origin, cell_size, shape, start,
+                  reach, r2max, nbr, first[i], 1)
+    return first[:n].copy(), count, nbr
+
+
+def pair_table(qpos, spos, cells, radius, same=False):
+    """The partners within ``radius`` [m] of every query point, as compact rows.
+
+    ``spos`` (m, 3) are points sorted by ``cells`` (any cell size:
+    the reach is the number of cells that covers ``radius``); ``qpos`` (n, 3)
+    are the query points, and with ``same=True`` they are ``spos`` itself and a
+    point is not its own partner. Returns ``first, count, nbr``: the partners of
+    query i are ``nbr[first[i]:first[i] + count[i]]`` (int32 indices into
+    ``spos``, in cell order). Deterministic, whatever the thread count.
+
+    >>> import numpy as np
+    >>> pos = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [3.0, 0.0, 0.0]])
+    >>> order, cells, reach = make_cells(pos, 1.0, 2)
+    >>> first, count, nbr = pair_table(pos[order], pos[order], cells, 1.0, same=True)
+    >>> count.tolist()
+    [1, 1, 0]
+    """
+    if not (radius > 0.0 and np.isfinite(radius)):
+        raise ValueError(f"radius: expected a finite value > 0, got {radius}")
+    if spos.shape[0] >= 2**31:
+        raise ValueError(f"spos: at most 2**31 - 1 points, got {spos.shape[0]}")
+    reach = max(1, int(math.ceil(radius / cells[1] * (1.0 - 1e-12))))
+    return _pair_table(np.ascontiguousarray(qpos, dtype=np.float64), np.ascontiguousarray(spos, dtype=np.float64),
+                       cells, reach, float(radius) ** 2, bool(same))

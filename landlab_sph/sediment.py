@@ -240,7 +240,12 @@ def drift_pair_flux(vs_dot_xij, f_ij, vol_i, vol_j, c_i, c_j):
     ``f_ij`` = (1/r) dW/dr [1/m^(dim+2)], volumes [m^dim], C [-].
     """
     c_d = c_j if vs_dot_xij >= 0.0 else c_i
-    return -2.0 * vs_dot_xij * f_ij * (vol_i * vol_j) * c_d
+    # the volumes in a fixed order, so that (i, j) and (j, i) multiply the same numbers in
+    # the same order even where a caller's fastmath lets the compiler reassociate the
+    # product: the antisymmetry (and so the conservation of sediment) stays exact
+    v_lo = min(vol_i, vol_j)
+    v_hi = max(vol_i, vol_j)
+    return -2.0 * vs_dot_xij * f_ij * (v_lo * v_hi) * c_d
 
 
 @jit
@@ -254,7 +259,10 @@ def diffusion_pair_flux(f_ij, vol_i, vol_j, c_i, c_j, d_i, d_j):
     dsum = d_i + d_j
     if dsum <= 0.0:
         return 0.0
-    return (4.0 * d_i * d_j / dsum) * (vol_i * vol_j) * (c_i - c_j) * f_ij
+    # operands in a fixed order, as in drift_pair_flux: exactly antisymmetric under any flags
+    d_lo = min(d_i, d_j)
+    d_hi = max(d_i, d_j)
+    return (4.0 * d_lo * d_hi / dsum) * (min(vol_i, vol_j) * max(vol_i, vol_j)) * (c_i - c_j) * f_ij
 
 
 def concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, cells, reach, apos, avol, accepts, acells, areach,

@@ -42,8 +42,10 @@ All smoothing lengths are equal (one particle spacing for the whole model) and
 the kernel is Wendland C2 (support 2h). Every pass loops over destination
 particles in ``prange`` and writes only to them, so results do not depend on the
 thread count. Neighbours come from cell-sorted arrays
-(:mod:`landlab_sph.cellrows`): the fluid from its own cells, rebuilt every step,
-the boundary from static cells built when it is laid.
+(:mod:`landlab_sph.cellrows`): the fluid's cells and the boundary's (static,
+built when it is laid) are built for the support plus a skin, and the force
+pass reads pair tables gathered from them, kept while no particle has moved
+half the skin (the component decides when to rebuild).
 
 Why boundary particles with extrapolated pressure (and not dynamic boundary
 particles, or a height-field wall with mirrors): the bed is an arbitrary DEM,
@@ -84,7 +86,6 @@ import math
 import numpy as np
 
 from landlab_sph._numba import jit, jit_fast, pjit, prange
-from landlab_sph.cellrows import cell_rows
 from landlab_sph.kernels import SUPPORT, wendland_f, wendland_w
 
 __all__ = [
@@ -127,43 +128,37 @@ def tait_density(p, rho0, b):
 
 
 @pjit
-def boundary_state(bpos, pos, rho, p, h, gz, rho0, b, cells, reach):
+def boundary_state(bpos, pos, rho, p, h, gz, rho0, b, pairs):
     r"""Pressure [Pa] and density [kg/m^3] of every boundary particle (Adami et al. 2012).
 
-    ``pos, rho, p`` are the cell-sorted fluid particles (``cells``, ``reach``),
-    ``gz`` the (negative) vertical gravity [m/s^2]. A boundary particle with no
-    fluid in reach gets p = 0, rho = rho0.
+    ``pairs = (first, count, nbr)`` lists each boundary particle's fluid
+    partners (:func:`landlab_sph.cellrows.pair_table`; partners beyond the
+    support add exact zeros), ``pos, rho, p`` are the fluid particles and ``gz``
+    the (negative) vertical gravity [m/s^2]. A boundary particle with no fluid
+    within the support gets p = 0, rho = rho0.
     """
     nb = bpos.shape[0]
     bp = np.zeros(nb)
     brho = np.full(nb, rho0)
-    rc2 = (SUPPORT * h) ** 2
-    origin, cell_size, shape, start = cells
-    nx = shape[0]
-    ny = shape[1]
+    first, count, nbr = pairs
     for k in prange(nb):
+        if count[k] == 0:
+            continue  # no fluid near (most of a long flume's walls)
         xb = bpos[k, 0]
         yb = bpos[k, 1]
         zb = bpos[k, 2]
-        ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(xb, yb, zb, origin, cell_size, shape, reach)
-        if ix0 > ix1 or iy0 > iy1 or iz0 > iz1:
-            continue  # no fluid within reach (most of a long flume's walls)
         sw = 0.0
         spw = 0.0
         srw = 0.0
-        for iz in range(iz0, iz1 + 1):
-            for iy in range(iy0, iy1 + 1):
-                row = (iz * ny + iy) * nx
-                for j in range(start[row + ix0], start[row + ix1 + 1]):
-                    dx = xb - pos[j, 0]
-                    dy = yb - pos[j, 1]
-                    dz = zb - pos[j, 2]
-                    r2 = dx * dx + dy * dy + dz * dz
-                    if r2 < rc2:
-                        w = wendland_w(math.sqrt(r2), h, 3)
-                        sw += w
-                        spw += p[j] * w
-                        srw += rho[j] * dz * w
+        for m in range(first[k], first[k] + count[k]):
+            j = nbr[m]
+            dx = xb - pos[j, 0]
+            dy = yb - pos[j, 1]
+            dz = zb - pos[j, 2]
+            w = wendland_w(math.sqrt(dx * dx + dy * dy + dz * dz), h, 3)
+            sw += w
+            spw += p[j] * w
+            srw += rho[j] * dz * w
         if sw > 0.0:
             pk = (spw + gz * srw) / sw
             bp[k] = pk
@@ -172,24 +167,42 @@ def boundary_state(bpos, pos, rho, p, h, gz, rho0, b, cells, reach):
 
 
 @pjit
-def fluid_rates(pos, vel, rho, p, mass, bpos, brho, bp, bvol, h, c0, rho0, alpha, alpha_b, delta, gz, cells, reach, bcells, breach):
+def fluid_rates(pos, vel, rho, p, mass, bpos, brho, bp, bvol, h, c0, rho0, alpha, alpha_b, delta, gz, pairs, bpairs):
     r"""Acceleration [m/s^2] and density rate [kg/m^3/s] of every fluid particle.
 
     Continuity + delta-SPH (Fourtakas' hydrostatic correction) + symmetric
     pressure gradient + Monaghan artificial viscosity + gravity ``(0, 0, gz)``;
-    see the module docstring. Fluid arrays are cell-sorted by ``cells``; the
-    boundary particles (``bpos``, with ``brho, bp`` from :func:`boundary_state`
-    and volume ``bvol`` [m^3]) by ``bcells``.
+    see the module docstring. ``pairs = (first, count, nbr)`` lists each fluid
+    particle's fluid partners and ``bpairs`` its boundary partners
+    (:func:`landlab_sph.cellrows.pair_table`, possibly with a skin: listed
+    pairs beyond the support add exact zeros); the boundary particles
+    (``bpos``, with ``brho, bp`` from :func:`boundary_state` and volume
+    ``bvol`` [m^3]) enter with zero velocity. The pair loops have no branch:
+    the kernel is zero beyond its support, and the viscosity term is scaled by
+    :math:`\min(\mathbf{v}_{ij}\cdot\mathbf{x}_{ij}, 0)`.
     """
     n = pos.shape[0]
+    nb = bpos.shape[0]
     acc = np.empty((n, 3))
     drho = np.empty(n)
-    rc2 = (SUPPORT * h) ** 2
     eps = 0.01 * h * h
     kdelta = 2.0 * delta * h * c0
     hyd = rho0 * gz / (c0 * c0)  # rho^H_ji = hyd * (z_j - z_i)
-    origin, cell_size, shape, start = cells
-    borigin, bcell_size, bshape, bstart = bcells
+    visc = alpha * c0 * h
+    bvisc = alpha_b * c0 * h
+    # per-particle factors, so that the pair loops divide only where they must
+    prho = np.empty(n)  # p / rho^2
+    vol = np.empty(n)
+    for i in range(n):
+        prho[i] = p[i] / (rho[i] * rho[i])
+        vol[i] = mass[i] / rho[i]
+    bprho = np.empty(nb)
+    bmass = np.empty(nb)
+    for k in range(nb):
+        bprho[k] = bp[k] / (brho[k] * brho[k])
+        bmass[k] = brho[k] * bvol
+    first, count, nbr = pairs
+    bfirst, bcount, bnbr = bpairs
     for i in prange(n):
         xi = pos[i, 0]
         yi = pos[i, 1]
@@ -198,55 +211,40 @@ def fluid_rates(pos, vel, rho, p, mass, bpos, brho, bp, bvol, h, c0, rho0, alpha
         vi = vel[i, 1]
         wi = vel[i, 2]
         rhoi = rho[i]
-        pi = p[i] / (rhoi * rhoi)
+        pi = prho[i]
         ax = 0.0
         ay = 0.0
         az = 0.0
         dr = 0.0
-        ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(xi, yi, zi, origin, cell_size, shape, reach)
-        for iz in range(iz0, iz1 + 1):
-            for iy in range(iy0, iy1 + 1):
-                row = (iz * shape[1] + iy) * shape[0]
-                for j in range(start[row + ix0], start[row + ix1 + 1]):
-                    dx = xi - pos[j, 0]
-                    dy = yi - pos[j, 1]
-                    dz = zi - pos[j, 2]
-                    r2 = dx * dx + dy * dy + dz * dz
-                    if r2 >= rc2 or j == i:
-                        continue
-                    f = wendland_f(math.sqrt(r2), h, 3)
-                    rhoj = rho[j]
-                    vdotx = (ui - vel[j, 0]) * dx + (vi - vel[j, 1]) * dy + (wi - vel[j, 2]) * dz
-                    mf = mass[j] * f
-                    dr += mf * vdotx + kdelta * (mass[j] / rhoj) * (rhoi - rhoj + hyd * (pos[j, 2] - zi)) * f
-                    pij = pi + p[j] / (rhoj * rhoj)
-                    if vdotx < 0.0:
-                        pij -= alpha * c0 * h * vdotx / (r2 + eps) / (0.5 * (rhoi + rhoj))
-                    ax -= mf * pij * dx
-                    ay -= mf * pij * dy
-                    az -= mf * pij * dz
-        ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(xi, yi, zi, borigin, bcell_size, bshape, breach)
-        for iz in range(iz0, iz1 + 1):
-            for iy in range(iy0, iy1 + 1):
-                row = (iz * bshape[1] + iy) * bshape[0]
-                for k in range(bstart[row + ix0], bstart[row + ix1 + 1]):
-                    dx = xi - bpos[k, 0]
-                    dy = yi - bpos[k, 1]
-                    dz = zi - bpos[k, 2]
-                    r2 = dx * dx + dy * dy + dz * dz
-                    if r2 >= rc2:
-                        continue
-                    f = wendland_f(math.sqrt(r2), h, 3)
-                    rhob = brho[k]
-                    vdotx = ui * dx + vi * dy + wi * dz
-                    mf = rhob * bvol * f
-                    dr += mf * vdotx
-                    pij = pi + bp[k] / (rhob * rhob)
-                    if vdotx < 0.0:
-                        pij -= alpha_b * c0 * h * vdotx / (r2 + eps) / (0.5 * (rhoi + rhob))
-                    ax -= mf * pij * dx
-                    ay -= mf * pij * dy
-                    az -= mf * pij * dz
+        for m in range(first[i], first[i] + count[i]):
+            j = nbr[m]
+            dx = xi - pos[j, 0]
+            dy = yi - pos[j, 1]
+            dz = zi - pos[j, 2]
+            r2 = dx * dx + dy * dy + dz * dz
+            f = wendland_f(math.sqrt(r2), h, 3)
+            rhoj = rho[j]
+            vdotx = (ui - vel[j, 0]) * dx + (vi - vel[j, 1]) * dy + (wi - vel[j, 2]) * dz
+            mf = mass[j] * f
+            dr += mf * vdotx + kdelta * vol[j] * (rhoi - rhoj - hyd * dz) * f
+            pij = pi + prho[j] - visc * min(vdotx, 0.0) / (r2 + eps) / (0.5 * (rhoi + rhoj))
+            ax -= mf * pij * dx
+            ay -= mf * pij * dy
+            az -= mf * pij * dz
+        for m in range(bfirst[i], bfirst[i] + bcount[i]):
+            k = bnbr[m]
+            dx = xi - bpos[k, 0]
+            dy = yi - bpos[k, 1]
+            dz = zi - bpos[k, 2]
+            r2 = dx * dx + dy * dy + dz * dz
+            f = wendland_f(math.sqrt(r2), h, 3)
+            vdotx = ui * dx + vi * dy + wi * dz
+            mf = bmass[k] * f
+            dr += mf * vdotx
+            pij = pi + bprho[k] - bvisc * min(vdotx, 0.0) / (r2 + eps) / (0.5 * (rhoi + brho[k]))
+            ax -= mf * pij * dx
+            ay -= mf * pij * dy
+            az -= mf * pij * dz
         acc[i, 0] = ax
         acc[i, 1] = ay
         acc[i, 2] = az + gz

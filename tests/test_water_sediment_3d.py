@@ -362,6 +362,22 @@ def test_dem_dam_break_boundary_pressure_does_the_work(dem_dam_break):
     assert sph.guard_count < 0.01 * steps * (0.15 / 3e-4)
 
 
+def test_pair_table_skin_changes_only_round_off():
+    """The 6-per-width dam break to T = 1.4 with pair tables kept between builds (skin 0.1,
+    the default) and rebuilt every sub-step (skin 0): the same particles to round-off
+    (measured 2e-16 m, 1e-14 m/s), from 20x fewer builds (29 against 565)."""
+    runs = []
+    for skin in (0.0, 0.1):
+        grid, sph = dam_break(0.1, 6, 0.1, neighbour_skin=skin)
+        sph.run_one_step(0.1)
+        p = sph.particles.sortby("particle")
+        runs.append((sph.table_builds, np.column_stack([p.x, p.y, p.z]), np.column_stack([p.u, p.v, p.w])))
+    (n0, x0, v0), (n1, x1, v1) = runs
+    assert n1 * 10 < n0
+    assert np.abs(x1 - x0).max() < 1e-13
+    assert np.abs(v1 - v0).max() < 1e-12
+
+
 # ------------------------------------------------------------ 6. thread count
 THREAD_SCRIPT = r"""
 import sys, numpy as np, numba
@@ -422,7 +438,8 @@ def test_rejects_non_finite_elevation(bad):
      ("grain_diameter", 0.0), ("sediment_density", 900.0), ("kinematic_viscosity", -1e-6),
      ("settling_velocity", -0.01), ("sediment_diffusivity", -1.0), ("erodibility", -1.0),
      ("critical_shear_stress", -0.1), ("erosion_exponent", 0.0), ("shear_constant", np.nan),
-     ("shear_exponent", -1.0), ("porosity", 1.0), ("porosity", -0.1), ("seed", 1.5)],
+     ("shear_exponent", -1.0), ("porosity", 1.0), ("porosity", -0.1), ("neighbour_skin", -0.1),
+     ("neighbour_skin", 1.5), ("seed", 1.5)],
 )
 def test_rejects_parameters_outside_their_range(name, value):
     grid = closed_box(5, 5, 0.1)
