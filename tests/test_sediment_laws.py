@@ -1,6 +1,9 @@
 """The sediment laws (landlab_sph.sediment) against references and exact properties."""
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -117,6 +120,37 @@ def test_diffusion_flux_is_antisymmetric_and_smooths(f, vi, vj, ci, cj, di, dj):
     # flux runs from high to low concentration
     assert np.sign(fij) == np.sign(cj - ci) or fij == 0.0
     assert sed.diffusion_pair_flux(f, vi, vj, ci, cj, 0.0, 0.0) == 0.0
+
+
+FLAGS_SCRIPT = r"""
+import numpy as np
+from landlab_sph import sediment as sed
+from landlab_sph.cellrows import empty_cells, make_cells
+# compile the pair fluxes through their fastmath caller first: numba then runs them, called
+# from Python too, as compiled for that caller, with reassociation allowed
+pos = np.random.default_rng(0).random((20, 3))
+order, cells, reach = make_cells(pos, 0.5, 2)
+sed.concentration_rates(pos[order], np.ones(20), np.full(20, 0.1), np.ones(20), np.array([0.0, 0.0, -0.1]), 0.25, 0,
+                        cells, reach, np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=np.bool_), empty_cells(3), 1)
+rng = np.random.default_rng(1)
+bad = 0
+cases = [(1.0, -19.0, 3.0, 7.526573669040843, 0.0, 1.0)]  # 1 ulp off with the volumes multiplied as given
+cases += [tuple(v) for v in rng.uniform([-10, -50, 1e-3, 1e-3, 0, 0], [10, 0, 10, 10, 1, 1], (3000, 6))]
+for vsx, f, vi, vj, ci, cj in cases:
+    bad += sed.drift_pair_flux(vsx, f, vi, vj, ci, cj) != -sed.drift_pair_flux(-vsx, f, vj, vi, cj, ci)
+    di, dj = abs(vsx) + 1e-3, abs(f) + 1e-3
+    bad += sed.diffusion_pair_flux(f, vi, vj, ci, cj, di, dj) != -sed.diffusion_pair_flux(f, vj, vi, cj, ci, dj, di)
+print(bad)
+"""
+
+
+def test_pair_fluxes_stay_antisymmetric_when_compiled_for_a_fastmath_caller(tmp_path):
+    """Exact antisymmetry (sediment conserved pair by pair) does not hang on compiler flags:
+    in a fresh cache, with the fluxes first compiled for the fastmath pair sums."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    res = subprocess.run([sys.executable, "-c", FLAGS_SCRIPT], env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "0"
 
 
 # ----------------------------------------------------------- array pair sums
