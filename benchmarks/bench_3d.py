@@ -5,7 +5,11 @@ r"""WaterSedimentSPH3D: throughput, ratio to a bare kernel, speed against error,
    32 x 48 x 64 lattice), all the work of ``run_one_step`` included (cell sort,
    boundary pressure, rates, kicks, guarded drift, failure check), at 1 and 2
    threads (each in its own subprocess with ``NUMBA_NUM_THREADS``):
-   particle-steps/s = fluid particles x sub-steps / wall time.
+   particle-steps/s = fluid particles x sub-steps / wall time; with the
+   default pair-table skin (0.1: in this early window one build serves every
+   sub-step) and with none (0: a build every sub-step, the cost where
+   particles move fast; the whole coarse dam break to T = 2.8 averages 12
+   sub-steps per build at 0.1).
 2. **Bare kernel** on the same positions: a minimal cell list with a density
    sum and a symmetric pressure force (Wendland C2 hard-coded, fastmath), and
    the ratio of our full step to it.
@@ -62,7 +66,7 @@ NAME = "bench_3d"
 G = 9.81
 
 
-def dam_break(a, per_a, width_cells):
+def dam_break(a, per_a, width_cells, **kw):
     """The Martin & Moyce column of width a [m] (height 2a) in a closed flume 16a long."""
     from landlab import RasterModelGrid
 
@@ -75,7 +79,7 @@ def dam_break(a, per_a, width_cells):
                            xy_of_lower_left=(-dx / 2, -dx / 2))
     grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
     grid.add_zeros("topographic__elevation", at="node")
-    sph = WaterSedimentSPH3D(grid, particle_spacing=s)
+    sph = WaterSedimentSPH3D(grid, particle_spacing=s, **kw)
     k = (np.arange(per_a) + 0.5) * s
     X, Y, Z = np.meshgrid(k, (np.arange(width_cells) + 0.5) * s, (np.arange(2 * per_a) + 0.5) * s, indexing="ij")
     sph.add_particles(X.ravel(), Y.ravel(), Z.ravel())
@@ -95,21 +99,28 @@ def count_substeps(sph):
     return counter
 
 
-def worker_throughput(repeat):
-    """Full-step throughput at ~100k fluid particles, and the bare kernel on the same positions."""
+def worker_throughput(repeat, skin):
+    """Full-step throughput at ~100k fluid particles, and the bare kernel on the same positions.
+
+    ``skin`` is the model's ``neighbour_skin``: 0 builds the pair tables at every
+    sub-step (the cost when particles move fast); in the timed window of the
+    default 0.1 the column has barely started to move and one build serves it all.
+    """
     import numba
 
     from bench_3d_bare import bare_step
 
-    grid, sph = dam_break(0.1, 32, 48)
+    grid, sph = dam_break(0.1, 32, 48, neighbour_skin=skin)
     counter = count_substeps(sph)
     sph.run_one_step(2e-4)  # warm-up (compile load, first sort)
     times = []
+    builds0, steps0 = sph.table_builds, counter["n"]
     for _ in range(repeat):
         n0 = counter["n"]
         t0 = time.perf_counter()
         sph.run_one_step(4e-4)
         times.append((time.perf_counter() - t0) / (counter["n"] - n0))
+    builds, substeps = sph.table_builds - builds0, counter["n"] - steps0
     n = sph.number_of_particles
     step = float(np.median(times))
     pos = np.ascontiguousarray(sph._store["pos"])
@@ -122,8 +133,8 @@ def worker_throughput(repeat):
         pairs = bare_step(pos, h, mass)
         bare.append(time.perf_counter() - t0)
     bare_t = float(np.median(bare))
-    return {"threads": numba.get_num_threads(), "fluid_particles": n, "boundary_particles": int(sph._bpos.shape[0]),
-            "step_s": step, "particle_steps_per_s": n / step, "bare_step_s": bare_t,
+    return {"threads": numba.get_num_threads(), "neighbour_skin": skin, "table_builds": builds, "substeps": substeps,
+            "fluid_particles": n, "boundary_particles": int(sph._bpos.shape[0]), "step_s": step, "particle_steps_per_s": n / step, "bare_step_s": bare_t,
             "bare_particle_steps_per_s": n / bare_t, "bare_pairs": int(pairs), "ratio_to_bare": bare_t / step}
 
 
@@ -277,6 +288,7 @@ def main():
     parser.add_argument("--pysph-repeat", type=int, default=1, help="PySPH runs (minutes each)")
     parser.add_argument("--tf", type=float, default=0.004)
     parser.add_argument("--ratio", type=float, default=1.5)
+    parser.add_argument("--skin", type=float, default=0.1, help="neighbour_skin of the throughput worker")
     parser.add_argument("--parts", default="throughput,resolution,pysph_front,spheric",
                         help="comma-separated parts to run (pysph_front and spheric need --pysph)")
     parser.add_argument("--worker", default=None)
@@ -284,7 +296,7 @@ def main():
     parser.add_argument("--cells", type=int, default=0, help="particles across the flume (resolution worker)")
     opts = parser.parse_args()
     if opts.worker == "throughput":
-        print(json.dumps(worker_throughput(opts.repeat)))
+        print(json.dumps(worker_throughput(opts.repeat, opts.skin)))
         return
     if opts.worker == "spheric":
         print(json.dumps(worker_spheric(opts.tf, opts.ratio)))
@@ -297,11 +309,14 @@ def main():
     parts = set(opts.parts.split(","))
     out = {"machine": machine_info(), "throughput": [], "resolution": [], "pysph_front": None, "spheric": None}
     for threads in ((1, 2) if "throughput" in parts else ()):
-        out["throughput"].append(run_worker([here, "--worker", "throughput", "--repeat", opts.repeat],
-                                            env={"NUMBA_NUM_THREADS": str(threads)}))
+        for skin in (0.1, 0.0):
+            out["throughput"].append(run_worker([here, "--worker", "throughput", "--repeat", opts.repeat, "--skin", skin],
+                                                env={"NUMBA_NUM_THREADS": str(threads)}))
     print(format_table(
-        ["threads", "fluid", "boundary", "step [s]", "particle-steps/s", "bare [s]", "bare p-s/s", "ours / bare"],
-        [[r["threads"], r["fluid_particles"], r["boundary_particles"], f"{r['step_s']:.3g}",
+        ["threads", "skin", "builds / substeps", "fluid", "boundary", "step [s]", "particle-steps/s", "bare [s]",
+         "bare p-s/s", "ours / bare"],
+        [[r["threads"], r["neighbour_skin"], f"{r['table_builds']} / {r['substeps']}", r["fluid_particles"],
+          r["boundary_particles"], f"{r['step_s']:.3g}",
           f"{r['particle_steps_per_s']:.3g}", f"{r['bare_step_s']:.3g}", f"{r['bare_particle_steps_per_s']:.3g}",
           f"{r['ratio_to_bare']:.3f}"] for r in out["throughput"]]))
     runs = [(n, n) for n in ((4, 6) if opts.quick else (4, 6, 8))]

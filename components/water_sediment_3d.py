@@ -17,7 +17,7 @@ from landlab import Component, RasterModelGrid
 from landlab.grid.nodestatus import NodeStatus
 
 from landlab_sph.components._fields import info
-from landlab_sph.cellrows import make_cells, pair_table
+from landlab_sph.cellrows import make_cells, pair_table, transpose_table
 from landlab_sph.kernels import SUPPORT, WENDLAND
 from landlab_sph.particles import ParticleStore
 from landlab_sph.sediment import concentration_rates, drift_moments, erosion_rates
@@ -514,9 +514,9 @@ class WaterSedimentSPH3D(Component):
         st.reorder(order)
         self._cells = (cells, reach)
         self._table_pos = st["pos"].copy()
-        self._tables = (pair_table(st["pos"], st["pos"], cells, radius, same=True),
-                        pair_table(st["pos"], self._bpos, self._bcells, radius),
-                        pair_table(self._bpos, st["pos"], cells, radius))
+        boundary_pairs = pair_table(st["pos"], self._bpos, self._bcells, radius)
+        self._tables = (pair_table(st["pos"], st["pos"], cells, radius, same=True), boundary_pairs,
+                        transpose_table(boundary_pairs, self._bpos.shape[0]))
         self.table_builds += 1
 
     def _tables_stale(self):

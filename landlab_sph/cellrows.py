@@ -41,7 +41,7 @@ import numpy as np
 from landlab_sph._numba import jit, pjit, prange
 from landlab_sph.neighbours import build_cells
 
-__all__ = ["make_cells", "cell_rows", "empty_cells", "pair_table"]
+__all__ = ["make_cells", "cell_rows", "empty_cells", "pair_table", "transpose_table"]
 
 
 def make_cells(pos, radius, reach):
@@ -100,11 +100,13 @@ def cell_rows(x, y, z, origin, cell_size, shape, reach):
 
 @jit
 def _partners(qx, qy, qz, skip, spos, origin, cell_size, shape, start, reach, r2max, out, c, write):
-    """Count the partners of one query point from ``c`` on, writing them to ``out[c:]`` if
-    ``write`` is 1 (with 0, ``out`` may hold a single slot); returns the new end.
+    """Count the partners of one query point from ``c`` on, and write them to ``out[c:]``
+    if ``write``; returns the new end.
 
-    Branch-free: every candidate is written and the end advances only for
-    those within reach, so ``out`` needs one slot of slack after the row.
+    Counting is branch-free (it vectorises); writing branches, which predicts
+    well (within a cell row the partners come in runs) and is 2x faster on the
+    100k dam break than writing every candidate and advancing only past
+    partners, whose store addresses then chain from one candidate to the next.
     """
     ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(qx, qy, qz, origin, cell_size, shape, reach)
     for iz in range(iz0, iz1 + 1):
@@ -114,8 +116,12 @@ def _partners(qx, qy, qz, skip, spos, origin, cell_size, shape, start, reach, r2
                 dx = qx - spos[j, 0]
                 dy = qy - spos[j, 1]
                 dz = qz - spos[j, 2]
-                out[c * write] = j
-                c += (dx * dx + dy * dy + dz * dz < r2max) & (j != skip)
+                near = (dx * dx + dy * dy + dz * dz < r2max) & (j != skip)
+                if not write:
+                    c += near
+                elif near:
+                    out[c] = j
+                    c += 1
     return c
 
 
@@ -124,18 +130,54 @@ def _pair_table(qpos, spos, cells, reach, r2max, same):
     n = qpos.shape[0]
     origin, cell_size, shape, start = cells
     count = np.zeros(n, dtype=np.int64)
-    scratch = np.empty(n, dtype=np.int32)  # one slot per query for the counting pass
+    unused = np.empty(0, dtype=np.int32)
     for i in prange(n):
         count[i] = _partners(qpos[i, 0], qpos[i, 1], qpos[i, 2], i if same else -1, spos, origin, cell_size, shape,
-                             start, reach, r2max, scratch[i:i + 1], 0, 0)
+                             start, reach, r2max, unused, 0, False)
     first = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        first[i + 1] = first[i] + count[i] + 1  # one slot of slack per row
+        first[i + 1] = first[i] + count[i]
     nbr = np.empty(first[n], dtype=np.int32)
     for i in prange(n):
         _partners(qpos[i, 0], qpos[i, 1], qpos[i, 2], i if same else -1, spos, origin, cell_size, shape, start,
-                  reach, r2max, nbr, first[i], 1)
+                  reach, r2max, nbr, first[i], True)
     return first[:n].copy(), count, nbr
+
+
+@jit
+def _transpose(first, count, nbr, m):
+    n = first.shape[0]
+    tcount = np.zeros(m, dtype=np.int64)
+    for i in range(n):
+        for k in range(first[i], first[i] + count[i]):
+            tcount[nbr[k]] += 1
+    tfirst = np.zeros(m, dtype=np.int64)
+    for j in range(1, m):
+        tfirst[j] = tfirst[j - 1] + tcount[j - 1]
+    fill = tfirst.copy()
+    tnbr = np.empty(nbr.shape[0] if n else 0, dtype=np.int32)
+    for i in range(n):
+        for k in range(first[i], first[i] + count[i]):
+            j = nbr[k]
+            tnbr[fill[j]] = i
+            fill[j] += 1
+    return tfirst, tcount, tnbr
+
+
+def transpose_table(table, m):
+    """The table of the partners' side: for each of the ``m`` source points, the queries
+    that listed it (in query order), as ``first, count, nbr``.
+
+    For a symmetric criterion (a distance) this is the table the sources would
+    get by querying the query points, without a second search.
+
+    >>> import numpy as np
+    >>> first, count, nbr = transpose_table((np.array([0, 2]), np.array([2, 1]), np.array([0, 2, 2], dtype=np.int32)), 3)
+    >>> [nbr[f:f + c].tolist() for f, c in zip(first, count)]
+    [[0], [], [0, 1]]
+    """
+    first, count, nbr = table
+    return _transpose(first, count, nbr, int(m))
 
 
 def pair_table(qpos, spos, cells, radius, same=False):

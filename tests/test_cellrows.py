@@ -5,7 +5,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from landlab_sph.cellrows import make_cells, pair_table
+from landlab_sph.cellrows import make_cells, pair_table, transpose_table
 
 
 def brute_force_partners(qpos, spos, radius, same):
@@ -53,6 +53,11 @@ def test_random_clouds_match_brute_force(params):
     want = brute_force_partners(qpos, spos, radius, same=False)
     for g, w in zip(got, want):
         np.testing.assert_array_equal(g, w)
+    # the sources' side, by transposing the queries' table
+    got = table_rows(transpose_table(pair_table(qpos, spos, cells, radius), ns))
+    want = brute_force_partners(spos, qpos, radius, same=False)
+    for g, w in zip(got, want):
+        np.testing.assert_array_equal(g, w)
     got = table_rows(pair_table(spos, spos, cells, radius, same=True))
     want = brute_force_partners(spos, spos, radius, same=True)
     for g, w in zip(got, want):
@@ -92,7 +97,7 @@ def test_rows_are_compact_and_in_cell_order():
     spos = pos[order]
     first, count, nbr = pair_table(spos, spos, cells, 1.0, same=True)
     assert nbr.dtype == np.int32
-    assert np.all(np.diff(first) == count[:-1] + 1)  # one slot of slack per row
+    assert np.all(np.diff(first) == count[:-1])  # compact
     for i in range(len(spos)):
         row = nbr[first[i] : first[i] + count[i]]
         assert np.all(np.diff(row) > 0) or len(row) < 2
