@@ -479,7 +479,7 @@ class WaterSedimentSPH3D(Component):
         bpos, accepts = lay_boundary(
             self._zfill, self._status, self._x0, self._y0, self._dx, self._dy, self._s, self._layers, self._z_top
         )
-        order, self._bcells, self._breach = make_cells(bpos, self._table_radius, _REACH)
+        order, self._bcells, _ = make_cells(bpos, self._table_radius, _REACH)
         self._bpos = np.ascontiguousarray(bpos[order])
         self._baccept = np.ascontiguousarray(accepts[order])
         self._bvol = np.full(self._bpos.shape[0], self._vref)
@@ -503,20 +503,20 @@ class WaterSedimentSPH3D(Component):
         """Sort the fluid by cell and gather its pair tables: the fluid and boundary
         partners of every fluid particle, and the fluid partners of every boundary particle.
 
-        Until the next build the particles keep this order and these cells,
-        and every pass finds its partners closer than 2h through them: a pair
-        now closer than 2h was closer than 2h (1 + skin) at the build while no
-        particle has moved more than half the skin.
+        Until the next build the particles keep this order, and every pair
+        pass (boundary pressure, rates, sediment) reads its partners from these
+        tables: a pair now closer than 2h was closer than 2h (1 + skin) at the
+        build while no particle has moved more than half the skin.
         """
         st = self._store
         radius = self._table_radius
-        order, cells, reach = make_cells(st["pos"], radius, _REACH)
+        order, cells, _ = make_cells(st["pos"], radius, _REACH)
         st.reorder(order)
-        self._cells = (cells, reach)
         self._table_pos = st["pos"].copy()
         boundary_pairs = pair_table(st["pos"], self._bpos, self._bcells, radius)
-        self._tables = (pair_table(st["pos"], st["pos"], cells, radius, same=True), boundary_pairs,
-                        transpose_table(boundary_pairs, self._bpos.shape[0]))
+        boundary_fluid = transpose_table(boundary_pairs, self._bpos.shape[0])
+        self._tables = (pair_table(st["pos"], st["pos"], cells, radius, same=True), boundary_pairs, boundary_fluid)
+        self._active_boundary = np.flatnonzero(boundary_fluid[1] > 0)
         self.table_builds += 1
 
     def _tables_stale(self):
@@ -533,10 +533,12 @@ class WaterSedimentSPH3D(Component):
         fluid_pairs, boundary_pairs, boundary_fluid = self._tables
         vel, p = predict(st["vel"], st["acc"], st["rho"], st["drho"], dt_pred, self._rho0, self._b)
         rho = st["rho"] + dt_pred * st["drho"]
-        bp, brho = boundary_state(self._bpos, st["pos"], rho, p, self._h, -self._g, self._rho0, self._b, boundary_fluid)
+        bp, brho = boundary_state(self._bpos, st["pos"], rho, p, self._h, -self._g, self._rho0, self._b, boundary_fluid,
+                                  self._active_boundary)
         acc, drho = fluid_rates(
             st["pos"], vel, rho, p, np.full(len(st), self._mass), self._bpos, brho, bp, self._vref,
             self._h, self._c0, self._rho0, self._alpha, self._alpha_b, self._delta, -self._g, fluid_pairs, boundary_pairs,
+            self._active_boundary,
         )
         st["acc"] = acc
         st["drho"] = drho
@@ -577,17 +579,17 @@ class WaterSedimentSPH3D(Component):
 
     def _sediment_step(self, dt):
         st = self._store
-        cells, reach = self._cells
+        fluid_pairs, boundary_pairs, _ = self._tables
         vol = self._mass / st["rho"]
         conc = st["sed"] / self._vref
         drift = np.array([0.0, 0.0, -self._vs])
-        bed = (self._bpos, self._bvol, self._baccept, self._bcells, self._breach)
+        bed = (self._bpos, self._bvol, self._baccept, boundary_pairs)
         scale = None
         if self._vs > 0.0:
-            moment = drift_moments(st["pos"], vol, drift, self._h, WENDLAND, cells, reach, *bed)
+            moment = drift_moments(st["pos"], vol, drift, self._h, WENDLAND, fluid_pairs, *bed)
             scale = 1.0 / np.maximum(moment, _MIN_DRIFT_MOMENT)
         dsdt, dep = concentration_rates(
-            st["pos"], vol, conc, np.full(len(st), self._diff), drift, self._h, WENDLAND, cells, reach, *bed, scale
+            st["pos"], vol, conc, np.full(len(st), self._diff), drift, self._h, WENDLAND, fluid_pairs, *bed, scale
         )
         _, speed, node = near_bed(st["pos"], st["vel"], self._zfill, self._x0, self._y0, self._dx, self._dy, self._s)
         n_nodes = self._grid.number_of_nodes

@@ -41,7 +41,7 @@ import numpy as np
 from landlab_sph._numba import jit, pjit, prange
 from landlab_sph.neighbours import build_cells
 
-__all__ = ["make_cells", "cell_rows", "empty_cells", "pair_table", "transpose_table"]
+__all__ = ["make_cells", "cell_rows", "empty_cells", "pair_table", "transpose_table", "empty_table"]
 
 
 def make_cells(pos, radius, reach):
@@ -183,9 +183,9 @@ def transpose_table(table, m):
 def pair_table(qpos, spos, cells, radius, same=False):
     """The partners within ``radius`` [m] of every query point, as compact rows.
 
-    ``spos`` (m, 3) are points sorted by ``cells`` (any cell size:
-    the reach is the number of cells that covers ``radius``); ``qpos`` (n, 3)
-    are the query points, and with ``same=True`` they are ``spos`` itself and a
+    ``spos`` (m, dim) are points sorted by ``cells`` (any cell size:
+    the reach is the number of cells that covers ``radius``; dim 2 or 3);
+    ``qpos`` (n, dim) are the query points, and with ``same=True`` they are ``spos`` itself and a
     point is not its own partner. Returns ``first, count, nbr``: the partners of
     query i are ``nbr[first[i]:first[i] + count[i]]`` (int32 indices into
     ``spos``, in cell order). Deterministic, whatever the thread count.
@@ -202,5 +202,18 @@ def pair_table(qpos, spos, cells, radius, same=False):
     if spos.shape[0] >= 2**31:
         raise ValueError(f"spos: at most 2**31 - 1 points, got {spos.shape[0]}")
     reach = max(1, int(math.ceil(radius / cells[1] * (1.0 - 1e-12))))
-    return _pair_table(np.ascontiguousarray(qpos, dtype=np.float64), np.ascontiguousarray(spos, dtype=np.float64),
-                       cells, reach, float(radius) ** 2, bool(same))
+    qpos, spos = (np.ascontiguousarray(_as_3d(x), dtype=np.float64) for x in (qpos, spos))
+    return _pair_table(qpos, spos, cells, reach, float(radius) ** 2, bool(same))
+
+
+def _as_3d(pos):
+    """2D points with z = 0 (2D cells ignore z, and the distances are unchanged)."""
+    pos = np.asarray(pos)
+    if pos.shape[1] == 2:
+        return np.column_stack([pos, np.zeros(pos.shape[0])])
+    return pos
+
+
+def empty_table(n):
+    """A pair table of ``n`` query points with no partners."""
+    return np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros(0, dtype=np.int32)

@@ -92,7 +92,6 @@ import math
 import numpy as np
 
 from landlab_sph._numba import jit, jit_fast, pjit, prange
-from landlab_sph.cellrows import cell_rows
 from landlab_sph.kernels import SUPPORT, kernel_f
 
 __all__ = [
@@ -265,7 +264,7 @@ def diffusion_pair_flux(f_ij, vol_i, vol_j, c_i, c_j, d_i, d_j):
     return (4.0 * d_lo * d_hi / dsum) * (min(vol_i, vol_j) * max(vol_i, vol_j)) * (c_i - c_j) * f_ij
 
 
-def concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, cells, reach, apos, avol, accepts, acells, areach,
+def concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, pairs, apos, avol, accepts, apairs,
                         donor_scale=None):
     r"""Rate of change of sediment volume of every particle, and its deposition.
 
@@ -278,19 +277,21 @@ def concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, cells, reac
     Parameters
     ----------
     pos : ndarray (n, dim)
-        Cell-sorted particle positions [m] (sorted by ``cells``).
+        Particle positions [m].
     vol, conc, diffusivity : ndarray (n,)
         Current volumes m/rho [m^dim], concentrations [-], diffusivities [m^2/s].
     drift : ndarray (dim,)
         Settling velocity vector v_s [m/s] (zero for none).
     kind : int
         Kernel code (:mod:`landlab_sph.kernels`).
-    cells, reach :
-        Cells of ``pos`` and their reach (:mod:`landlab_sph.cellrows`).
-    apos, avol, accepts, acells, areach :
+    pairs : tuple
+        Every particle's partners among the particles, ``(first, count, nbr)``
+        (:func:`landlab_sph.cellrows.pair_table` with ``same=True``; any list
+        holding every pair closer than 2h: farther ones are skipped).
+    apos, avol, accepts, apairs :
         Acceptor points [m], their volumes [m^dim], whether each accepts
-        sediment, and their cells and reach (give zero points for none).
-
+        sediment, and every particle's partners among them
+        (:func:`landlab_sph.cellrows.empty_table` for none).
     donor_scale : ndarray (n,), optional
         Factor [-] on every drift flux whose donor is the particle, e.g.
         ``1 / drift_moments(...)`` (default 1: the plain donor-acceptor sum).
@@ -304,13 +305,12 @@ def concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, cells, reac
     """
     if donor_scale is None:
         donor_scale = np.ones(pos.shape[0])
-    return _concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, cells, reach, apos, avol, accepts,
-                                acells, areach, donor_scale)
+    return _concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, pairs, apos, avol, accepts, apairs,
+                                donor_scale)
 
 
 @pjit
-def _concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, cells, reach, apos, avol, accepts, acells, areach,
-                         donor_scale):
+def _concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, pairs, apos, avol, accepts, apairs, donor_scale):
     n = pos.shape[0]
     dim = pos.shape[1]
     dsdt = np.zeros(n)
@@ -320,50 +320,41 @@ def _concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, cells, rea
     for d in range(dim):
         if drift[d] != 0.0:
             has_drift = True
-    origin, cell_size, shape, start = cells
-    aorigin, acell_size, ashape, astart = acells
+    first, count, nbr = pairs
+    afirst, acount, anbr = apairs
     for i in prange(n):
-        zi = pos[i, 2] if dim == 3 else 0.0
         s = 0.0
-        ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(pos[i, 0], pos[i, 1], zi, origin, cell_size, shape, reach)
-        for iz in range(iz0, iz1 + 1):
-            for iy in range(iy0, iy1 + 1):
-                row = (iz * shape[1] + iy) * shape[0]
-                for j in range(start[row + ix0], start[row + ix1 + 1]):
-                    if j == i:
-                        continue
-                    r2 = 0.0
-                    vsx = 0.0
-                    for d in range(dim):
-                        dx = pos[i, d] - pos[j, d]
-                        r2 += dx * dx
-                        vsx += drift[d] * dx
-                    if r2 >= rc2:
-                        continue
-                    f = kernel_f(kind, math.sqrt(r2), h, dim)
-                    if has_drift:
-                        scale = donor_scale[j] if vsx >= 0.0 else donor_scale[i]
-                        s += scale * drift_pair_flux(vsx, f, vol[i], vol[j], conc[i], conc[j])
-                    s += diffusion_pair_flux(f, vol[i], vol[j], conc[i], conc[j], diffusivity[i], diffusivity[j])
+        for m in range(first[i], first[i] + count[i]):
+            j = nbr[m]
+            r2 = 0.0
+            vsx = 0.0
+            for d in range(dim):
+                dx = pos[i, d] - pos[j, d]
+                r2 += dx * dx
+                vsx += drift[d] * dx
+            if r2 >= rc2:
+                continue
+            f = kernel_f(kind, math.sqrt(r2), h, dim)
+            if has_drift:
+                scale = donor_scale[j] if vsx >= 0.0 else donor_scale[i]
+                s += scale * drift_pair_flux(vsx, f, vol[i], vol[j], conc[i], conc[j])
+            s += diffusion_pair_flux(f, vol[i], vol[j], conc[i], conc[j], diffusivity[i], diffusivity[j])
         dep = 0.0
         if has_drift and conc[i] != 0.0:
-            ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(pos[i, 0], pos[i, 1], zi, aorigin, acell_size, ashape, areach)
-            for iz in range(iz0, iz1 + 1):
-                for iy in range(iy0, iy1 + 1):
-                    row = (iz * ashape[1] + iy) * ashape[0]
-                    for b in range(astart[row + ix0], astart[row + ix1 + 1]):
-                        if not accepts[b]:
-                            continue
-                        r2 = 0.0
-                        vsx = 0.0
-                        for d in range(dim):
-                            dx = pos[i, d] - apos[b, d]
-                            r2 += dx * dx
-                            vsx += drift[d] * dx
-                        if r2 >= rc2 or vsx >= 0.0:
-                            continue  # only acceptors downstream of i
-                        f = kernel_f(kind, math.sqrt(r2), h, dim)
-                        dep -= drift_pair_flux(vsx, f, vol[i], avol[b], conc[i], 0.0)
+            for m in range(afirst[i], afirst[i] + acount[i]):
+                b = anbr[m]
+                if not accepts[b]:
+                    continue
+                r2 = 0.0
+                vsx = 0.0
+                for d in range(dim):
+                    dx = pos[i, d] - apos[b, d]
+                    r2 += dx * dx
+                    vsx += drift[d] * dx
+                if r2 >= rc2 or vsx >= 0.0:
+                    continue  # only acceptors downstream of i
+                f = kernel_f(kind, math.sqrt(r2), h, dim)
+                dep -= drift_pair_flux(vsx, f, vol[i], avol[b], conc[i], 0.0)
         dep *= donor_scale[i]
         dsdt[i] = s - dep
         deposition[i] = dep
@@ -371,7 +362,7 @@ def _concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, cells, rea
 
 
 @pjit
-def drift_moments(pos, vol, drift, h, kind, cells, reach, apos, avol, accepts, acells, areach):
+def drift_moments(pos, vol, drift, h, kind, pairs, apos, avol, accepts, apairs):
     r"""Second moment of every particle's downstream half-kernel in the drift direction [-].
 
     .. math:: M_i = 2\sum_{j:\ \mathbf{v}_s\cdot\mathbf{x}_{ij} < 0} V_j
@@ -391,39 +382,32 @@ def drift_moments(pos, vol, drift, h, kind, cells, reach, apos, avol, accepts, a
         norm2 += drift[d] * drift[d]
     if norm2 == 0.0:
         raise ValueError("drift: expected a non-zero settling velocity")
-    origin, cell_size, shape, start = cells
-    aorigin, acell_size, ashape, astart = acells
+    first, count, nbr = pairs
+    afirst, acount, anbr = apairs
     for i in prange(n):
-        zi = pos[i, 2] if dim == 3 else 0.0
         m = 0.0
-        ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(pos[i, 0], pos[i, 1], zi, origin, cell_size, shape, reach)
-        for iz in range(iz0, iz1 + 1):
-            for iy in range(iy0, iy1 + 1):
-                row = (iz * shape[1] + iy) * shape[0]
-                for j in range(start[row + ix0], start[row + ix1 + 1]):
-                    r2 = 0.0
-                    vsx = 0.0
-                    for d in range(dim):
-                        dx = pos[i, d] - pos[j, d]
-                        r2 += dx * dx
-                        vsx += drift[d] * dx
-                    if j != i and r2 < rc2 and vsx < 0.0:
-                        m -= vol[j] * vsx * vsx * kernel_f(kind, math.sqrt(r2), h, dim)
-        ix0, ix1, iy0, iy1, iz0, iz1 = cell_rows(pos[i, 0], pos[i, 1], zi, aorigin, acell_size, ashape, areach)
-        for iz in range(iz0, iz1 + 1):
-            for iy in range(iy0, iy1 + 1):
-                row = (iz * ashape[1] + iy) * ashape[0]
-                for b in range(astart[row + ix0], astart[row + ix1 + 1]):
-                    if not accepts[b]:
-                        continue
-                    r2 = 0.0
-                    vsx = 0.0
-                    for d in range(dim):
-                        dx = pos[i, d] - apos[b, d]
-                        r2 += dx * dx
-                        vsx += drift[d] * dx
-                    if r2 < rc2 and vsx < 0.0:
-                        m -= avol[b] * vsx * vsx * kernel_f(kind, math.sqrt(r2), h, dim)
+        for k in range(first[i], first[i] + count[i]):
+            j = nbr[k]
+            r2 = 0.0
+            vsx = 0.0
+            for d in range(dim):
+                dx = pos[i, d] - pos[j, d]
+                r2 += dx * dx
+                vsx += drift[d] * dx
+            if r2 < rc2 and vsx < 0.0:
+                m -= vol[j] * vsx * vsx * kernel_f(kind, math.sqrt(r2), h, dim)
+        for k in range(afirst[i], afirst[i] + acount[i]):
+            b = anbr[k]
+            if not accepts[b]:
+                continue
+            r2 = 0.0
+            vsx = 0.0
+            for d in range(dim):
+                dx = pos[i, d] - apos[b, d]
+                r2 += dx * dx
+                vsx += drift[d] * dx
+            if r2 < rc2 and vsx < 0.0:
+                m -= avol[b] * vsx * vsx * kernel_f(kind, math.sqrt(r2), h, dim)
         moment[i] = 2.0 * m / norm2
     return moment
 

@@ -128,22 +128,23 @@ def tait_density(p, rho0, b):
 
 
 @pjit
-def boundary_state(bpos, pos, rho, p, h, gz, rho0, b, pairs):
+def boundary_state(bpos, pos, rho, p, h, gz, rho0, b, pairs, active):
     r"""Pressure [Pa] and density [kg/m^3] of every boundary particle (Adami et al. 2012).
 
     ``pairs = (first, count, nbr)`` lists each boundary particle's fluid
     partners (:func:`landlab_sph.cellrows.pair_table`; partners beyond the
     support add exact zeros), ``pos, rho, p`` are the fluid particles and ``gz``
-    the (negative) vertical gravity [m/s^2]. A boundary particle with no fluid
-    within the support gets p = 0, rho = rho0.
+    the (negative) vertical gravity [m/s^2]. Only the boundary particles
+    ``active`` (those with partners; most of a long flume's walls have none)
+    are visited; the others, and any without fluid within the support, get
+    p = 0, rho = rho0.
     """
     nb = bpos.shape[0]
     bp = np.zeros(nb)
     brho = np.full(nb, rho0)
     first, count, nbr = pairs
-    for k in prange(nb):
-        if count[k] == 0:
-            continue  # no fluid near (most of a long flume's walls)
+    for a in prange(active.shape[0]):
+        k = active[a]
         xb = bpos[k, 0]
         yb = bpos[k, 1]
         zb = bpos[k, 2]
@@ -167,7 +168,8 @@ def boundary_state(bpos, pos, rho, p, h, gz, rho0, b, pairs):
 
 
 @pjit
-def fluid_rates(pos, vel, rho, p, mass, bpos, brho, bp, bvol, h, c0, rho0, alpha, alpha_b, delta, gz, pairs, bpairs):
+def fluid_rates(pos, vel, rho, p, mass, bpos, brho, bp, bvol, h, c0, rho0, alpha, alpha_b, delta, gz, pairs, bpairs,
+                bactive):
     r"""Acceleration [m/s^2] and density rate [kg/m^3/s] of every fluid particle.
 
     Continuity + delta-SPH (Fourtakas' hydrostatic correction) + symmetric
@@ -177,7 +179,8 @@ def fluid_rates(pos, vel, rho, p, mass, bpos, brho, bp, bvol, h, c0, rho0, alpha
     (:func:`landlab_sph.cellrows.pair_table`, possibly with a skin: listed
     pairs beyond the support add exact zeros); the boundary particles
     (``bpos``, with ``brho, bp`` from :func:`boundary_state` and volume
-    ``bvol`` [m^3]) enter with zero velocity. The pair loops have no branch:
+    ``bvol`` [m^3]) enter with zero velocity; ``bactive`` are those listed
+    by any fluid particle. The pair loops have no branch:
     the kernel is zero beyond its support, and the viscosity term is scaled by
     :math:`\min(\mathbf{v}_{ij}\cdot\mathbf{x}_{ij}, 0)`.
     """
@@ -196,9 +199,10 @@ def fluid_rates(pos, vel, rho, p, mass, bpos, brho, bp, bvol, h, c0, rho0, alpha
     for i in range(n):
         prho[i] = p[i] / (rho[i] * rho[i])
         vol[i] = mass[i] / rho[i]
-    bprho = np.empty(nb)
-    bmass = np.empty(nb)
-    for k in range(nb):
+    bprho = np.zeros(nb)
+    bmass = np.zeros(nb)
+    for a in range(bactive.shape[0]):
+        k = bactive[a]
         bprho[k] = bp[k] / (brho[k] * brho[k])
         bmass[k] = brho[k] * bvol
     first, count, nbr = pairs

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from landlab_sph import sediment as sed
-from landlab_sph.cellrows import empty_cells, make_cells
+from landlab_sph.cellrows import empty_table, make_cells, pair_table
 from landlab_sph.kernels import KERNELS, WENDLAND
 from landlab_sph.problems import sediment as ref
 
@@ -125,13 +125,15 @@ def test_diffusion_flux_is_antisymmetric_and_smooths(f, vi, vj, ci, cj, di, dj):
 FLAGS_SCRIPT = r"""
 import numpy as np
 from landlab_sph import sediment as sed
-from landlab_sph.cellrows import empty_cells, make_cells
+from landlab_sph.cellrows import empty_table, make_cells, pair_table
 # compile the pair fluxes through their fastmath caller first: numba then runs them, called
 # from Python too, as compiled for that caller, with reassociation allowed
 pos = np.random.default_rng(0).random((20, 3))
 order, cells, reach = make_cells(pos, 0.5, 2)
-sed.concentration_rates(pos[order], np.ones(20), np.full(20, 0.1), np.ones(20), np.array([0.0, 0.0, -0.1]), 0.25, 0,
-                        cells, reach, np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=np.bool_), empty_cells(3), 1)
+pos = pos[order]
+sed.concentration_rates(pos, np.ones(20), np.full(20, 0.1), np.ones(20), np.array([0.0, 0.0, -0.1]), 0.25, 0,
+                        pair_table(pos, pos, cells, 0.5, same=True), np.zeros((0, 3)), np.zeros(0),
+                        np.zeros(0, dtype=np.bool_), empty_table(20))
 rng = np.random.default_rng(1)
 bad = 0
 cases = [(1.0, -19.0, 3.0, 7.526573669040843, 0.0, 1.0)]  # 1 ulp off with the volumes multiplied as given
@@ -191,7 +193,9 @@ def test_concentration_rates_match_brute_force_and_conserve(dim):
     pos, vol, conc, diff = pos[order], vol[order], conc[order], diff[order]
     border, bcells, breach = make_cells(apos, 2 * h, 1)
     apos, accepts = apos[border], accepts[border]
-    dsdt, dep = sed.concentration_rates(pos, vol, conc, diff, drift, h, WENDLAND, cells, reach, apos, avol, accepts, bcells, breach)
+    pairs = pair_table(pos, pos, cells, 2 * h, same=True)
+    apairs = pair_table(pos, apos, bcells, 2 * h)
+    dsdt, dep = sed.concentration_rates(pos, vol, conc, diff, drift, h, WENDLAND, pairs, apos, avol, accepts, apairs)
     want_dsdt, want_dep = _brute_rates(pos, vol, conc, diff, drift, h, apos, avol, accepts)
     scale = np.abs(want_dsdt).max()
     np.testing.assert_allclose(dsdt, want_dsdt, atol=1e-12 * scale, rtol=0)
@@ -218,9 +222,10 @@ def test_uniform_concentration_settles_onto_bed_at_vs_c():
     vs = 0.05
     order, cells, reach = make_cells(pos, 2 * h, 2)
     border, bcells, breach = make_cells(bed, 2 * h, 2)
-    dsdt, dep = sed.concentration_rates(pos[order], vol, conc, np.zeros(len(pos)), np.array([0.0, 0.0, -vs]), h, WENDLAND,
-                                        cells, reach, bed[border], np.full(len(bed), s**3), np.ones(len(bed), bool), bcells, breach)
-    p = pos[order]
+    p, bed = pos[order], bed[border]
+    pairs, apairs = pair_table(p, p, cells, 2 * h, same=True), pair_table(p, bed, bcells, 2 * h)
+    dsdt, dep = sed.concentration_rates(p, vol, conc, np.zeros(len(pos)), np.array([0.0, 0.0, -vs]), h, WENDLAND,
+                                        pairs, bed, np.full(len(bed), s**3), np.ones(len(bed), bool), apairs)
     inner = (np.abs(p[:, 0] - 0.8) < 0.4) & (np.abs(p[:, 1] - 0.8) < 0.4)  # away from the side edges
     # deposition per unit area of the columns far from the sides
     rate = dep[inner].sum() / (inner.sum() / n * s * s)
@@ -238,11 +243,11 @@ def test_diffusion_of_a_quadratic_on_a_lattice():
     p = pos[order]
     conc = (p[:, 0] - 0.7) ** 2
     vol = np.full(len(p), s**3)
-    dsdt, _ = sed.concentration_rates(p, vol, conc, np.full(len(p), dcoef), np.zeros(3), h, WENDLAND, cells, reach,
-                                      *_no_acceptors(3))
+    dsdt, _ = sed.concentration_rates(p, vol, conc, np.full(len(p), dcoef), np.zeros(3), h, WENDLAND,
+                                      pair_table(p, p, cells, 2 * h, same=True), *_no_acceptors(len(p), 3))
     inner = np.all(np.abs(p - 0.7) < 0.7 - 2 * h - 1e-9, axis=1)
     np.testing.assert_allclose(dsdt[inner] / s**3, 2.0 * dcoef, rtol=2e-3)
 
 
-def _no_acceptors(dim):
-    return np.zeros((0, dim)), np.zeros(0), np.zeros(0, dtype=bool), empty_cells(dim), 1
+def _no_acceptors(n, dim):
+    return np.zeros((0, dim)), np.zeros(0), np.zeros(0, dtype=bool), empty_table(n)
