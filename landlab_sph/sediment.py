@@ -264,6 +264,18 @@ def diffusion_pair_flux(f_ij, vol_i, vol_j, c_i, c_j, d_i, d_j):
     return (4.0 * d_lo * d_hi / dsum) * (min(vol_i, vol_j) * max(vol_i, vol_j)) * (c_i - c_j) * f_ij
 
 
+@jit
+def _offset(pos, i, other, j, drift):
+    """|x_i - y_j|^2 and v_s . (x_i - y_j) for points ``pos[i]`` and ``other[j]``."""
+    r2 = 0.0
+    vsx = 0.0
+    for d in range(pos.shape[1]):
+        dx = pos[i, d] - other[j, d]
+        r2 += dx * dx
+        vsx += drift[d] * dx
+    return r2, vsx
+
+
 def concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, pairs, apos, avol, accepts, apairs,
                         donor_scale=None):
     r"""Rate of change of sediment volume of every particle, and its deposition.
@@ -326,12 +338,7 @@ def _concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, pairs, apo
         s = 0.0
         for m in range(first[i], first[i] + count[i]):
             j = nbr[m]
-            r2 = 0.0
-            vsx = 0.0
-            for d in range(dim):
-                dx = pos[i, d] - pos[j, d]
-                r2 += dx * dx
-                vsx += drift[d] * dx
+            r2, vsx = _offset(pos, i, pos, j, drift)
             if r2 >= rc2:
                 continue
             f = kernel_f(kind, math.sqrt(r2), h, dim)
@@ -345,12 +352,7 @@ def _concentration_rates(pos, vol, conc, diffusivity, drift, h, kind, pairs, apo
                 b = anbr[m]
                 if not accepts[b]:
                     continue
-                r2 = 0.0
-                vsx = 0.0
-                for d in range(dim):
-                    dx = pos[i, d] - apos[b, d]
-                    r2 += dx * dx
-                    vsx += drift[d] * dx
+                r2, vsx = _offset(pos, i, apos, b, drift)
                 if r2 >= rc2 or vsx >= 0.0:
                     continue  # only acceptors downstream of i
                 f = kernel_f(kind, math.sqrt(r2), h, dim)
@@ -388,24 +390,14 @@ def drift_moments(pos, vol, drift, h, kind, pairs, apos, avol, accepts, apairs):
         m = 0.0
         for k in range(first[i], first[i] + count[i]):
             j = nbr[k]
-            r2 = 0.0
-            vsx = 0.0
-            for d in range(dim):
-                dx = pos[i, d] - pos[j, d]
-                r2 += dx * dx
-                vsx += drift[d] * dx
+            r2, vsx = _offset(pos, i, pos, j, drift)
             if r2 < rc2 and vsx < 0.0:
                 m -= vol[j] * vsx * vsx * kernel_f(kind, math.sqrt(r2), h, dim)
         for k in range(afirst[i], afirst[i] + acount[i]):
             b = anbr[k]
             if not accepts[b]:
                 continue
-            r2 = 0.0
-            vsx = 0.0
-            for d in range(dim):
-                dx = pos[i, d] - apos[b, d]
-                r2 += dx * dx
-                vsx += drift[d] * dx
+            r2, vsx = _offset(pos, i, apos, b, drift)
             if r2 < rc2 and vsx < 0.0:
                 m -= avol[b] * vsx * vsx * kernel_f(kind, math.sqrt(r2), h, dim)
         moment[i] = 2.0 * m / norm2
