@@ -29,8 +29,10 @@ r"""WaterSedimentSPH3D: throughput, ratio to a bare kernel, speed against error,
    adaptive step starts at its steady value; its step count comes from its
    ``profile_info.csv``. Beside it, our model on the same tank and column
    (3.2 m x 1.0 m, column 1.2 m x 1.0 m x 0.55 m, the same dx, c0 = 10
-   sqrt(2 g 0.55), no obstacle: 81 000 fluid particles), same simulated time.
-   Both are reported as wall time per simulated second and particle-steps/s
+   sqrt(2 g 0.55), no obstacle: 81 000 fluid particles), same simulated time,
+   from the start (the column at rest: few pair-table builds) and, for
+   h/s = 1.5, also from ``--late`` (0.3 s: the surge running at ~2 m/s, a
+   build every few sub-steps). Both are reported as wall time per simulated second and particle-steps/s
    (fluid particles, and for PySPH also all particles, which it integrates).
 5. **PySPH's front** (with ``--pysph``, part ``pysph_front``): its ``dam_break_2d``
    (WCSPH, the same column, 33 particles per width, alpha = 0.1) run to
@@ -180,8 +182,13 @@ def worker_resolution(per_a, width_cells):
             "front_error_mm": np.where(mm_ok, mm, 0.0).tolist(), "front_error_ko": np.where(ko_ok, ko, 0.0).tolist()}
 
 
-def worker_spheric(tf, ratio):
-    """Our model on PySPH's dam_break_3d tank at dx = 0.02 m, run ``tf`` [s] after a warm-up."""
+def worker_spheric(tf, ratio, start=0.0):
+    """Our model on PySPH's dam_break_3d tank at dx = 0.02 m, run ``tf`` [s] after a warm-up.
+
+    With ``start`` > 0 [s] the timed window begins that late in the collapse (the
+    surge then moves at ~2 m/s and the pair tables are rebuilt every few sub-steps);
+    PySPH's cost per step does not depend on the flow (it searches every step).
+    """
     import numba
     from landlab import RasterModelGrid
 
@@ -196,15 +203,16 @@ def worker_spheric(tf, ratio):
     X, Y, Z = np.meshgrid(k(60), k(50), k(27), indexing="ij")
     sph.add_particles(X.ravel(), Y.ravel(), Z.ravel())
     counter = count_substeps(sph)
-    sph.run_one_step(2e-4)
-    n0 = counter["n"]
+    sph.run_one_step(max(2e-4, start))
+    n0, b0 = counter["n"], sph.table_builds
     t0 = time.perf_counter()
     sph.run_one_step(tf)
     wall = time.perf_counter() - t0
     steps = counter["n"] - n0
     n = sph.number_of_particles
-    return {"threads": numba.get_num_threads(), "smoothing_ratio": ratio, "fluid_particles": n,
-            "boundary_particles": int(sph._bpos.shape[0]), "tf": tf, "steps": steps, "wall_s": wall,
+    return {"threads": numba.get_num_threads(), "smoothing_ratio": ratio, "start": start, "fluid_particles": n,
+            "boundary_particles": int(sph._bpos.shape[0]), "tf": tf, "steps": steps,
+            "table_builds": sph.table_builds - b0, "wall_s": wall,
             "wall_per_simulated_s": wall / tf, "particle_steps_per_s": n * steps / wall}
 
 
@@ -289,6 +297,8 @@ def main():
     parser.add_argument("--tf", type=float, default=0.004)
     parser.add_argument("--ratio", type=float, default=1.5)
     parser.add_argument("--skin", type=float, default=0.1, help="neighbour_skin of the throughput worker")
+    parser.add_argument("--start", type=float, default=0.0, help="start of the timed window (spheric worker) [s]")
+    parser.add_argument("--late", type=float, default=0.3, help="start of the late spheric window [s]")
     parser.add_argument("--parts", default="throughput,resolution,pysph_front,spheric",
                         help="comma-separated parts to run (pysph_front and spheric need --pysph)")
     parser.add_argument("--worker", default=None)
@@ -299,7 +309,7 @@ def main():
         print(json.dumps(worker_throughput(opts.repeat, opts.skin)))
         return
     if opts.worker == "spheric":
-        print(json.dumps(worker_spheric(opts.tf, opts.ratio)))
+        print(json.dumps(worker_spheric(opts.tf, opts.ratio, opts.start)))
         return
     if opts.worker == "resolution":
         print(json.dumps(worker_resolution(opts.arg, opts.cells)))
@@ -341,14 +351,16 @@ def main():
               f"{front['max_abs_front_error']:.3f} (T = {front['max_front_error_at_T']:.2f}), vs Koshizuka & Oka "
               f"{front['ko_max_abs_front_error']:.3f} (T = {front['ko_max_front_error_at_T']:.2f})")
     if opts.pysph and "spheric" in parts:
-        ours = [run_worker([here, "--worker", "spheric", "--tf", opts.pysph_tf, "--ratio", r],
-                           env={"NUMBA_NUM_THREADS": "2"}) for r in (1.5, 1.3)]
+        windows = [(1.5, 0.0), (1.3, 0.0), (1.5, opts.late)]
+        ours = [run_worker([here, "--worker", "spheric", "--tf", opts.pysph_tf, "--ratio", r, "--start", t0],
+                           env={"NUMBA_NUM_THREADS": "2"}) for r, t0 in windows]
         runs = [run_pysph(opts.pysph, opts.pysph_tf) for _ in range(opts.pysph_repeat)]
         py = sorted(runs, key=lambda r: r["run_s"])[len(runs) // 2]
         out["spheric"] = {"ours": ours, "pysph_runs": runs, "pysph_median": py,
                           "ours_over_pysph_wall_per_simulated_s": [py["wall_per_simulated_s"] / o["wall_per_simulated_s"]
                                                                   for o in ours]}
-        rows = [[f"ours h/s={o['smoothing_ratio']}", o["fluid_particles"], o["steps"], f"{o['wall_s']:.3g}",
+        rows = [[f"ours h/s={o['smoothing_ratio']} t={o['start']:g} s ({o['table_builds']} builds)",
+                 o["fluid_particles"], o["steps"], f"{o['wall_s']:.3g}",
                  f"{o['wall_per_simulated_s']:.4g}", f"{o['particle_steps_per_s']:.3g}", ""] for o in ours]
         rows.append(["PySPH h/s=1.3", py["particles"].get("fluid"), py["steps"], f"{py['run_s']:.3g}",
                      f"{py['wall_per_simulated_s']:.4g}", f"{py.get('fluid_particle_steps_per_s', float('nan')):.3g}",

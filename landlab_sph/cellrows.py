@@ -3,7 +3,7 @@ r"""Cell rows within a reach of k cells, for pair loops over cell-sorted particl
 :func:`landlab_sph.neighbours.row_range_2d` / ``row_range_3d`` visit the cells
 next to a point (reach 1, cells at least as large as the search radius R) and
 clip the point into the grid first, which suits a particle that belongs to the
-grid. Two things the 3D model needs on top of that live here (in a module of
+grid. Three things the 3D model needs on top of that live here (in a module of
 their own, so that ``neighbours.py`` is untouched):
 
 * a **reach** ``k`` (cells of side ``R / k``, visiting ``2k + 1`` cells per
@@ -13,11 +13,13 @@ their own, so that ``neighbours.py`` is untouched):
   particles looking for fluid, fluid looking for boundary): the range is clipped
   after the reach is applied, so a point farther than the reach from the grid
   gets no candidates instead of the edge cells;
-* **pair tables** (:func:`pair_table`): the partners of every query point within
-  a radius, gathered once from the cells into compact rows, so that the pair
-  loops that use them test no candidate and have no branch. Built with a radius
-  R + skin, a table (and the cells it came from) stays valid for pairs closer
-  than R while no point has moved more than skin / 2 since.
+* **pair tables** (:func:`pair_table`, :func:`transpose_table`): the partners
+  of every query point within a radius, gathered once from the cells into
+  compact rows, so that the pair loops that use them test no candidate and
+  have no branch (4x faster per pair on the 100k dam break than testing the
+  candidates of 125 cells in the loop). Built with a radius R + skin, a table
+  holds every pair closer than R while no point has moved more than skin / 2
+  since; the 3D model keeps its tables over the sub-steps in between.
 
 The cells are those of :func:`landlab_sph.neighbours.build_cells` (x fastest);
 :func:`make_cells` builds them for a search radius and a reach and returns the
