@@ -165,7 +165,7 @@ def test_dam_break_coarsest_front_within_10_percent_of_koshizuka_oka():
     assert sph.escaped_count == 0
 
 
-@pytest.mark.slow  # ~35 s at 1 thread
+@pytest.mark.slow  # ~11 s at 1 thread
 def test_dam_break_late_front_matches_martin_moyce(coarse_dam_break):
     """Once the surge is established (T >= 4.4) the front is within 10 % of Martin & Moyce."""
     times, fronts, sph = coarse_dam_break
@@ -337,7 +337,7 @@ def dem_dam_break():
     return grid, sph, n0, steps, inside, np.array(energies)
 
 
-@pytest.mark.slow  # ~60 s at 1 thread
+@pytest.mark.slow  # ~30 s at 1 thread
 def test_dem_dam_break_keeps_particles_out_of_bed_and_walls(dem_dam_break):
     grid, sph, n0, steps, inside, energies = dem_dam_break
     assert inside == 0
