@@ -46,7 +46,7 @@ from landlab_sph.wcsph3d_boundary import (
 
 __all__ = ["WaterSedimentSPH3D", "SPHStepError"]
 
-_REACH = 2  # cells of side h: 5 cells per axis cover the support 2h
+_REACH = 2  # cells of side (1 + skin) h: 5 cells per axis cover the tables' radius (1 + skin) 2h
 _MIN_DRIFT_MOMENT = 0.25  # the drift normalisation amplifies a cut kernel's flux at most 4 times
 
 

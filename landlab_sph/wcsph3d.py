@@ -42,10 +42,11 @@ All smoothing lengths are equal (one particle spacing for the whole model) and
 the kernel is Wendland C2 (support 2h). Every pass loops over destination
 particles in ``prange`` and writes only to them, so results do not depend on the
 thread count. Neighbours come from cell-sorted arrays
-(:mod:`landlab_sph.cellrows`): the fluid's cells and the boundary's (static,
-built when it is laid) are built for the support plus a skin, and the force
-pass reads pair tables gathered from them, kept while no particle has moved
-half the skin (the component decides when to rebuild).
+(:mod:`landlab_sph.cellrows`): pair tables gathered from the cells of the fluid
+and of the boundary (static, built when it is laid) for the support plus a
+skin, kept while no particle has moved half the skin (the component decides
+when to rebuild); the boundary's table of fluid partners is the transpose of
+the fluid's table of boundary partners.
 
 Why boundary particles with extrapolated pressure (and not dynamic boundary
 particles, or a height-field wall with mirrors): the bed is an arbitrary DEM,
