@@ -160,7 +160,8 @@ class WaterSedimentSPH3D(Component):
         support 2h (default 0.1): the tables list the pairs within
         (1 + skin) 2h and are rebuilt when a particle has moved half the skin
         since their build (0: every sub-step). Results depend on it only through
-        the order of the pair sums (round-off).
+        the order of the pair sums (round-off). The tables hold 4 bytes per
+        listed pair: about 600 bytes per fluid particle at h/s = 1.5.
     seed : int, optional
         Seed of the jitter of runoff-born particles (default 0).
 
