@@ -136,8 +136,9 @@ def worker_throughput(repeat, skin):
         bare.append(time.perf_counter() - t0)
     bare_t = float(np.median(bare))
     return {"threads": numba.get_num_threads(), "neighbour_skin": skin, "table_builds": builds, "substeps": substeps,
-            "fluid_particles": n, "boundary_particles": int(sph._bpos.shape[0]), "step_s": step, "particle_steps_per_s": n / step, "bare_step_s": bare_t,
-            "bare_particle_steps_per_s": n / bare_t, "bare_pairs": int(pairs), "ratio_to_bare": bare_t / step}
+            "fluid_particles": n, "boundary_particles": int(sph._bpos.shape[0]), "step_s": step,
+            "particle_steps_per_s": n / step, "bare_step_s": bare_t, "bare_particle_steps_per_s": n / bare_t,
+            "bare_pairs": int(pairs), "ratio_to_bare": bare_t / step}
 
 
 def front_errors(times, fronts):
