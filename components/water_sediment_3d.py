@@ -516,8 +516,9 @@ class WaterSedimentSPH3D(Component):
         self._table_pos = st["pos"].copy()
         boundary_pairs = pair_table(st["pos"], self._bpos, self._bcells, radius)
         boundary_fluid = transpose_table(boundary_pairs, self._bpos.shape[0])
-        self._tables = (pair_table(st["pos"], st["pos"], cells, radius, same=True), boundary_pairs, boundary_fluid)
-        self._active_boundary = np.flatnonzero(boundary_fluid[1] > 0)
+        active = np.flatnonzero(boundary_fluid[1] > 0)  # boundary particles with fluid partners
+        self._tables = (pair_table(st["pos"], st["pos"], cells, radius, same=True), boundary_pairs, boundary_fluid,
+                        active)
         self.table_builds += 1
 
     def _tables_stale(self):
@@ -531,15 +532,15 @@ class WaterSedimentSPH3D(Component):
         st = self._store
         if self._tables_stale():
             self._build_tables()
-        fluid_pairs, boundary_pairs, boundary_fluid = self._tables
+        fluid_pairs, boundary_pairs, boundary_fluid, active = self._tables
         vel, p = predict(st["vel"], st["acc"], st["rho"], st["drho"], dt_pred, self._rho0, self._b)
         rho = st["rho"] + dt_pred * st["drho"]
         bp, brho = boundary_state(self._bpos, st["pos"], rho, p, self._h, -self._g, self._rho0, self._b, boundary_fluid,
-                                  self._active_boundary)
+                                  active)
         acc, drho = fluid_rates(
             st["pos"], vel, rho, p, np.full(len(st), self._mass), self._bpos, brho, bp, self._vref,
             self._h, self._c0, self._rho0, self._alpha, self._alpha_b, self._delta, -self._g, fluid_pairs, boundary_pairs,
-            self._active_boundary,
+            active,
         )
         st["acc"] = acc
         st["drho"] = drho
@@ -580,7 +581,7 @@ class WaterSedimentSPH3D(Component):
 
     def _sediment_step(self, dt):
         st = self._store
-        fluid_pairs, boundary_pairs, _ = self._tables
+        fluid_pairs, boundary_pairs, _, _ = self._tables
         vol = self._mass / st["rho"]
         conc = st["sed"] / self._vref
         drift = np.array([0.0, 0.0, -self._vs])

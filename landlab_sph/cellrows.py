@@ -43,7 +43,7 @@ import numpy as np
 from landlab_sph._numba import jit, pjit, prange
 from landlab_sph.neighbours import build_cells
 
-__all__ = ["make_cells", "cell_rows", "empty_cells", "pair_table", "transpose_table", "empty_table"]
+__all__ = ["make_cells", "cell_rows", "pair_table", "transpose_table", "empty_table"]
 
 
 def make_cells(pos, radius, reach):
@@ -61,11 +61,6 @@ def make_cells(pos, radius, reach):
     order, cells = build_cells(pos, radius / int(reach) * (1.0 + 1e-9))
     actual = max(1, int(math.ceil(radius / cells[1] * (1.0 - 1e-12))))
     return order, cells, actual
-
-
-def empty_cells(dim):
-    """A cell structure holding no particle (``start = [0, 0]``)."""
-    return (np.zeros(dim), 1.0, np.ones(dim, dtype=np.int64), np.zeros(2, dtype=np.int64))
 
 
 @jit

@@ -87,7 +87,7 @@ import math
 import numpy as np
 
 from landlab_sph._numba import jit, jit_fast, pjit, prange
-from landlab_sph.kernels import SUPPORT, wendland_f, wendland_w
+from landlab_sph.kernels import wendland_f, wendland_w
 
 __all__ = [
     "GAMMA",

@@ -374,8 +374,8 @@ def test_pair_table_skin_changes_only_round_off():
         runs.append((sph.table_builds, np.column_stack([p.x, p.y, p.z]), np.column_stack([p.u, p.v, p.w])))
     (n0, x0, v0), (n1, x1, v1) = runs
     assert n1 * 10 < n0
-    assert np.abs(x1 - x0).max() < 1e-13
-    assert np.abs(v1 - v0).max() < 1e-12
+    assert np.abs(x1 - x0).max() < 1e-14
+    assert np.abs(v1 - v0).max() < 5e-13
 
 
 # ------------------------------------------------------------ 6. thread count
