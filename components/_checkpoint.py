@@ -174,7 +174,7 @@ def load(cls, grid, path):
         del component._restoring
         store = _read_store(ds)
         node_values(f"path: {path}: node runoff stores", ds["node__runoff_store"].values, grid.number_of_nodes,
-                    lo=0.0, units="m**3")
+                    lo=component._runoff.source.least_store, units="m**3")
         scalars = json.loads(attrs["scalars"])
         arrays = {key: ds[f"array__{key}"].values for key in json.loads(attrs["array_keys"])}
         _PARTS[cls.__name__][1](component, store, scalars, arrays, path)

@@ -190,7 +190,7 @@ def _negative_store(ds):
         (_corrupt_x, r"particle column 'x' is not finite \(particle 3\)"),
         (_move_into_wall, r"x, y: particle 0 at .* is not inside an open cell of the grid \(a wall"),
         (_drain_volume, r"volume: expected values > 0 \[m\^3\], got 0.0 for particle 1"),
-        (_negative_store, r"node runoff stores: expected finite values >= 0 \[m\*\*3\]"),
+        (_negative_store, r"node runoff stores: expected finite values >= -5e-12 \[m\*\*3\]"),  # -1e-10 V_p
     ],
 )
 def test_invalid_restored_data_is_refused_and_leaves_no_new_fields(tmp_path, change, message):
@@ -287,3 +287,38 @@ def test_3d_a_state_is_refused_by_the_other_model_and_when_invalid(tmp_path):
     with pytest.raises(ValueError, match=r"volume: expected values > 0 \[m\^3\], got -0.0156.* for particle 2"):
         WaterSedimentSPH3D.from_state(grid, tmp_path / "bad.nc")
     assert set(grid.at_node) == before
+
+
+def test_a_long_term_run_interrupted_between_storms_ends_on_the_same_landscape(tmp_path):
+    """A landscape run (issue 17): storms with dry spells, adaptive morphological
+    factor, uplift and hillslope diffusion between storms. Saved between two storms
+    and continued from the file on a fresh grid, it ends on the same landscape, bit
+    for bit, with the same morphology record and budgets."""
+    params = {**PARAMS, **SEDIMENT, "morphological_factor": 50.0, "bed_change_fraction": 0.1}
+    storms = [(3e-4, 40.0), (0.0, 100.0), (2e-4, 40.0), (0.0, 100.0), (4e-4, 40.0), (0.0, 60.0)]
+
+    def landscape(sph, storms):
+        grid = sph.grid
+        core = grid.status_at_node == NodeStatus.CORE
+        diffuser = LinearDiffuser(grid, linear_diffusivity=0.05)
+        for rate, duration in storms:
+            grid.at_node["water__unit_flux_in"][:] = rate
+            for _ in range(int(duration // 20.0)):
+                sph.run_one_step(20.0)
+            if rate == 0.0:  # between storms: uplift and creep
+                grid.at_node["topographic__elevation"][core] += 1e-3
+                diffuser.run_one_step(10.0 * duration)
+
+    whole = ShallowWaterSPH(valley(), **params)
+    landscape(whole, storms)
+    first = ShallowWaterSPH(valley(), **params)
+    landscape(first, storms[:2])
+    first.save_state(tmp_path / "state.nc")
+    grid = valley()
+    grid.at_node["topographic__elevation"][:] = first.grid.at_node["topographic__elevation"]
+    second = ShallowWaterSPH.from_state(grid, tmp_path / "state.nc")
+    landscape(second, storms[2:])
+    assert whole.morphology["limited_steps"] > 0 and whole.sediment_budget["eroded"] > 0.0
+    assert whole.morphology == second.morphology
+    assert whole.sediment_budget == second.sediment_budget
+    assert_same(whole, second, tmp_path)

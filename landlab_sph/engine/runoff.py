@@ -206,6 +206,13 @@ class RunoffSource:
         return self._volume
 
     @property
+    def least_store(self):
+        """The lowest water a store can hold [m^3]: a store within the birth
+        tolerance (1e-10 relative) below one particle volume gives birth, so
+        it can hold down to -1e-10 V_p (owed water, counted in the budget)."""
+        return -_BIRTH_TOLERANCE * self._volume
+
+    @property
     def channel_mode(self):
         """True when hillslope water is routed to channel nodes."""
         return self._channel_mode
