@@ -248,7 +248,8 @@ def run_sph(shape, years, years_per_storm, seed=1, numerics=None, progress=None)
         critical_shear_stress=SCENE["critical_shear_stress"], porosity=SCENE["porosity"],
         morphological_factor=largest,
         bed_change_fraction=num["bed_change_fraction"], bed_exchange=num["bed_exchange"],
-        channel_area_threshold=channel_area(), runoff_particle_volume=num["particle_volume"], seed=seed,
+        channel_area_threshold=channel_area(), runoff_particle_volume=num["particle_volume"],
+        seed=num.get("birth_seed", seed),
     )
     diffuser = LinearDiffuser(grid, linear_diffusivity=SCENE["hillslope_diffusivity"])
     precip = PrecipitationDistribution(
