@@ -255,11 +255,13 @@ def check_particles(path, grid, store, x, y, volume):
 def _shallow_water_parts(sph):
     scalars = {"time": sph._time, "added": sph._added, "removed": sph._removed,
                "forces_valid": sph._forces.valid, "losses": sph._losses.get_state(),
+               "shared_depth": {k: v for k, v in sph._shared.get_state().items() if k != "written"},
                "refinement_log": sph._refinement_log}
     arrays = {"bed_read": sph._z_read.copy(), "hydrograph_time": np.array(sph._hydrograph[0], dtype=float),
               "hydrograph_discharge": np.array(sph._hydrograph[1], dtype=float),
               "hydrograph_removal": np.array(sph._hydrograph[2], dtype=float),
-              "gauge_discharge": np.array(sph._hydrograph[3], dtype=float)}
+              "gauge_discharge": np.array(sph._hydrograph[3], dtype=float),
+              "depth_written": sph._shared.written}
     arrays.update({f"sediment__{key}": np.asarray(value) for key, value in sph._sediment.get_state().items()})
     return scalars, arrays
 
@@ -272,6 +274,7 @@ def _restore_shallow_water(sph, store, scalars, arrays, path):
     sph._store = store
     sph._time, sph._added, sph._removed = (float(scalars[k]) for k in ("time", "added", "removed"))
     sph._losses.set_state(scalars["losses"])
+    sph._shared.set_state({**scalars["shared_depth"], "written": arrays["depth_written"]})
     sph._refinement_log = {k: int(v) for k, v in scalars["refinement_log"].items()}
     sph._z_read = np.array(arrays["bed_read"], dtype=float)  # a changed bed is re-read at the next step
     sph._hydrograph = tuple(arrays[key].tolist() for key in ("hydrograph_time", "hydrograph_discharge",

@@ -73,9 +73,10 @@ class GridRunoff:
 
     def step(self, dt):
         """The runoff of ``dt`` [s] into the node stores (none without
-        ``water__unit_flux_in``); returns the nodes and volumes [m^3] of the births."""
+        ``water__unit_flux_in``); returns the nodes and volumes [m^3] of the
+        births (of full stores: water given to them is born without runoff too)."""
         if "water__unit_flux_in" not in self._grid.at_node:
-            return np.zeros(0, dtype=np.int64), np.zeros(0)
+            return self.source.step(np.zeros(self._grid.number_of_nodes), dt)
         return self.source.step(self._grid.at_node["water__unit_flux_in"], dt)
 
     def stacked_births(self, dt, spacing, bed_at, water_top):

@@ -15,7 +15,7 @@ from landlab import Component, RasterModelGrid
 from landlab_sph.components._checkpoint import Checkpointed
 from landlab_sph.components import _checks as checks
 from landlab_sph.components._fields import grid_kept_on_failure, info, step_kept_on_failure
-from landlab_sph.components._losses import StandingWaterLosses
+from landlab_sph.components._losses import SharedDepth, StandingWaterLosses
 from landlab_sph.components._runoff import GridRunoff
 from landlab_sph.components._surface_sediment import SurfaceSedimentExchange, sediment_keywords
 from landlab_sph.engine.kernels import KERNEL_CODES, kernel_code
@@ -115,6 +115,15 @@ class ShallowWaterSPH(Checkpointed, Component):
     in channels. The hillslope routing assumes *zero travel time*: water reaches
     its channel node in the step in which it falls. ``water_budget`` counts the
     runoff and the water still in the node stores.
+
+    Sharing the grid: ``surface_water__depth`` is ``inout``, as for
+    Landlab's OverlandFlow and SoilInfiltrationGreenAmpt. A decrease that
+    another component makes between two steps (e.g. infiltration) takes that
+    volume (decrease x cell area) from the particles over the node, and from
+    its runoff store if they hold less; an increase is put into the node's
+    runoff store and born as particles; ``water_budget`` counts them as
+    ``taken_by_grid`` and ``given_by_grid``
+    (:class:`landlab_sph.components._losses.SharedDepth`).
 
     Gauges: :attr:`outlet_hydrograph` is the discharge through gauge lines one
     cell inside the outlets, and ``gauges`` adds lines of the user's; each
@@ -291,7 +300,7 @@ class ShallowWaterSPH(Checkpointed, Component):
     _info = info(
         topographic__elevation=("inout", False),  # changed by erosion and deposition
         water__unit_flux_in=("in", True),
-        surface_water__depth=("out", False),
+        surface_water__depth=("inout", False),  # shared: others' changes honoured (_losses.SharedDepth)
         surface_water__velocity=("out", False),
         surface_water__discharge=("out", False),
         soil__depth=("inout", True),
@@ -381,9 +390,11 @@ class ShallowWaterSPH(Checkpointed, Component):
         gauge_lines = check_segments([] if gauges is None else gauges)
         self._shape = grid.shape
         self._node_kind = classify_nodes(grid.status_at_node, self._shape)
-        super().__init__(grid)
 
         with grid_kept_on_failure(grid):
+            if "surface_water__depth" not in grid.at_node:  # inout: Landlab's Component requires it
+                grid.add_zeros("surface_water__depth", at="node", units="m")
+            super().__init__(grid)
             self._x0 = float(grid.x_of_node[0])
             self._y0 = float(grid.y_of_node[0])
             self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy, wall_clearance(self._node_kind))
@@ -406,12 +417,14 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._sediment = SurfaceSedimentExchange(grid, self._node_kind.ravel() == OPEN, self._g, **sediment)
             self._runoff = GridRunoff(grid, self._node_kind, threshold, volume, seed)
             self._losses = StandingWaterLosses(grid, infiltration_rate, evaporation_rate)
+            self._shared = SharedDepth(grid, self._node_kind.ravel() == OPEN)
             self._hydrograph = ([], [], [], [])  # time, discharge, counted removal, user gauges
             self.initialize_output_fields()  # an existing surface_water__depth (the initial depth) stays
             restoring = getattr(self, "_restoring", False)  # from_state brings its own particles
             if initial_depth is not None and np.any(initial_depth > 0.0) and not restoring:
                 self._seed_from_depth(initial_depth)
             self._update_grid_fields()
+            self._shared.remember()
 
     # ------------------------------------------------------------------ input
     def _read_bed(self):
@@ -492,19 +505,24 @@ class ShallowWaterSPH(Checkpointed, Component):
 
     @property
     def water_budget(self):
-        """Water volumes [m^3]: ``added`` (runoff plus particles added or seeded),
-        ``removed`` (``at_outlets``, by particles or by runoff that fell on an
-        outlet node, plus ``infiltrated`` and ``evaporated``), ``stored`` (in
-        particles and node stores) and ``residual = added - removed - stored``;
-        the splits: ``runoff`` (runoff added), ``at_outlets``, ``infiltrated``,
-        ``evaporated``, ``in_particles`` and ``in_node_stores``."""
+        """Water volumes [m^3]: ``added`` (runoff plus particles added or seeded
+        plus ``given_by_grid``), ``removed`` (``at_outlets``, by particles or by
+        runoff that fell on an outlet node, plus ``infiltrated``,
+        ``evaporated`` and ``taken_by_grid``), ``stored`` (in particles and
+        node stores) and ``residual = added - removed - stored``; the splits:
+        ``runoff`` (runoff added), ``at_outlets``, ``infiltrated``,
+        ``evaporated``, ``in_particles``, ``in_node_stores``, and
+        ``given_by_grid`` / ``taken_by_grid``, the water that other components
+        added to or took from ``surface_water__depth`` between steps
+        (:class:`~landlab_sph.components._losses.SharedDepth`)."""
         src = self._runoff.source
         in_particles = float(np.sum(self._store["volume"]))
         in_stores = src.stored
         losses = self._losses
-        added = self._added + src.added
+        shared = self._shared
+        added = self._added + src.added + shared.given
         at_outlets = self._removed + src.passed
-        removed = at_outlets + losses.infiltrated + losses.evaporated
+        removed = at_outlets + losses.infiltrated + losses.evaporated + shared.taken
         stored = in_particles + in_stores
         return {
             "added": added,
@@ -517,6 +535,8 @@ class ShallowWaterSPH(Checkpointed, Component):
             "evaporated": losses.evaporated,
             "in_particles": in_particles,
             "in_node_stores": in_stores,
+            "given_by_grid": shared.given,
+            "taken_by_grid": shared.taken,
         }
 
     @property
@@ -672,6 +692,7 @@ class ShallowWaterSPH(Checkpointed, Component):
         dt = checks.number("dt", dt, lo=0.0, lo_open=True, units="s")
         checks.unchanged_status("ShallowWaterSPH", self._grid.status_at_node, self._status_read)
         checks.node_field(self._grid, "water__unit_flux_in", lo=0.0, units="m/s")
+        checks.node_field(self._grid, "surface_water__depth", lo=0.0, units="m")
         self._n_node = self._mannings.at_node()  # parameters given as node fields: read (and checked) again
         self._sediment.read_parameters()
         z = self._grid.at_node["topographic__elevation"]
@@ -688,6 +709,7 @@ class ShallowWaterSPH(Checkpointed, Component):
         self._forces.lists = None
         self._zone_runoff = 0.0
         with step_kept_on_failure(self, restore):
+            self._share_depth()
             self._births(dt)
             self._lose_standing_water(dt)
             remaining = dt
@@ -712,6 +734,7 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._sediment.finish(dt, idle=max(remaining, 0.0))
             self._time = start + dt
             self._update_grid_fields()
+            self._shared.remember()
             n_user = self._gauge_lines.shape[0]
             passed = self.runoff.passed - passed_before
             self._hydrograph[0].append(self._time)
@@ -728,6 +751,7 @@ class ShallowWaterSPH(Checkpointed, Component):
         sed_saved = self._sediment.save()
         runoff_saved = self._runoff.get_state()
         losses_saved = self._losses.get_state()
+        shared_saved = self._shared.get_state()
         log_saved = dict(self._refinement_log)
 
         def restore():
@@ -735,6 +759,7 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._sediment.restore(sed_saved)
             self._runoff.set_state(runoff_saved)
             self._losses.set_state(losses_saved)
+            self._shared.set_state(shared_saved)
             self._time, self._removed, self._z_read, self._coef, self._kappa = saved[1:]
             for series, per_step in zip(self._hydrograph, (1, 1, 1, self._gauge_lines.shape[0])):
                 del series[n_hydrograph * per_step:]
@@ -760,6 +785,25 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._store.add(x=x, y=y, volume=volumes, h=min(self._eta * self._spacing, self._h_max))
             self._forces.valid = False
 
+    def _share_depth(self):
+        """Honour the changes other components made to ``surface_water__depth``
+        since the last step (:class:`~landlab_sph.components._losses.SharedDepth`);
+        the grains of columns whose water is all taken settle on the bed under them."""
+        st = self._store
+        gone = self._shared.exchange(self.runoff, st, (self._x0, self._y0, self._dx, self._dy, *self._shape),
+                                     self._ensure_forces)
+        if gone is not None:
+            self._drop_columns(gone)
+
+    def _drop_columns(self, gone):
+        """After their volumes changed: strand the grains of the columns ``gone`` (and
+        those above the concentration bound) and remove those columns."""
+        st = self._store
+        self._forces.valid = False
+        self._sediment.strand(st, gone)
+        if gone.any():
+            st.remove(gone)
+
     def _lose_standing_water(self, dt):
         """Infiltration and evaporation of ``dt`` [s] from the node stores and the
         columns (at their depth at the start of the step); the grains of columns
@@ -769,12 +813,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         if len(st):
             self._ensure_forces()
         gone = self._losses.apply(self.runoff, st, (self._x0, self._y0, self._dx, self._dy, *self._shape), dt)
-        if gone is None:
-            return
-        self._forces.valid = False
-        self._sediment.strand(st, gone)
-        if gone.any():
-            st.remove(gone)
+        if gone is not None:
+            self._drop_columns(gone)
 
     # ------------------------------------------------------------- the step
     def _accelerations(self, vx, vy):

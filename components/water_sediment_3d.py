@@ -652,7 +652,10 @@ class WaterSedimentSPH3D(Checkpointed, Component):
         the 3D model loses no standing water), ``stored`` (``in_particles``
         plus ``in_node_stores``, the runoff not yet born) and ``residual =
         added - removed - stored`` (round-off); the keys of
-        ``ShallowWaterSPH.water_budget``."""
+        ``ShallowWaterSPH.water_budget`` (``given_by_grid`` and
+        ``taken_by_grid`` are 0: this model's ``surface_water__depth`` is an
+        output only; its particles have fixed volumes, so that it cannot give
+        up a fraction of a node's water)."""
         src = self._runoff.source
         in_particles = len(self._store) * self._vref
         in_stores = src.stored
@@ -670,6 +673,8 @@ class WaterSedimentSPH3D(Checkpointed, Component):
             "evaporated": 0.0,
             "in_particles": in_particles,
             "in_node_stores": in_stores,
+            "given_by_grid": 0.0,
+            "taken_by_grid": 0.0,
         }
 
     @property

@@ -61,8 +61,8 @@ def test_budget_keys_and_their_identities(cls):
     comp = cls(grid, particle_spacing=SPACING[cls])
     w, s = comp.water_budget, comp.sediment_budget
     assert list(w) == ["added", "removed", "stored", "residual", "runoff", "at_outlets", "infiltrated", "evaporated",
-                       "in_particles", "in_node_stores"]
-    assert w["removed"] == w["at_outlets"] + w["infiltrated"] + w["evaporated"]
+                       "in_particles", "in_node_stores", "given_by_grid", "taken_by_grid"]
+    assert w["removed"] == w["at_outlets"] + w["infiltrated"] + w["evaporated"] + w["taken_by_grid"]
     assert list(s)[:7] == ["added", "removed", "stored", "residual", "eroded", "deposited", "suspended"]
     assert w["residual"] == w["added"] - w["removed"] - w["stored"]
     assert w["stored"] == w["in_particles"] + w["in_node_stores"]

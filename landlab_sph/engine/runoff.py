@@ -11,8 +11,9 @@ to the stores, and every store that holds at least one particle volume
 :math:`V_p` at its node, which leave the store. Water waiting in a store is
 water on the ground: :meth:`RunoffSource.lose` takes infiltration and
 evaporation from it at a rate of water depth over its cell,
-:math:`\min(S_i, r_i A_i \Delta t)`. The budget closes exactly (to
-round-off): ``added == stored + born + passed + lost``.
+:math:`\min(S_i, r_i A_i \Delta t)`. Water that another component puts on the
+ground (:meth:`RunoffSource.give`) joins the stores like runoff. The budget
+closes exactly (to round-off): ``added + given == stored + born + passed + lost``.
 
 Two modes:
 
@@ -43,6 +44,9 @@ __all__ = ["RunoffSource", "terminal_nodes"]
 # a store this close below one particle volume (relative) already gives birth,
 # so that round-off in the accumulation never delays a birth by a step
 _BIRTH_TOLERANCE = 1e-10
+
+_SUMS = ("added", "born", "passed", "lost", "given")
+"""The running sums of a :class:`RunoffSource` [m^3], in its state."""
 
 
 def terminal_nodes(receiver, is_channel, stop=None):
@@ -197,6 +201,7 @@ class RunoffSource:
         self._born = _Sum()
         self._passed = _Sum()
         self._lost = _Sum()
+        self._given = _Sum()
         self._rng = np.random.default_rng(seed)
 
     # ------------------------------------------------------------ properties
@@ -251,20 +256,27 @@ class RunoffSource:
 
     @property
     def lost(self):
-        """Water that infiltrated or evaporated from the stores [m^3] (:meth:`lose`)."""
+        """Water that infiltrated, evaporated or was taken from the stores [m^3] (:meth:`lose`)."""
         return self._lost.value
 
     @property
+    def given(self):
+        """Water put into the stores by :meth:`give` [m^3]."""
+        return self._given.value
+
+    @property
     def budget(self):
-        """``added``, ``stored``, ``born``, ``passed``, ``lost`` and ``residual`` [m^3]."""
-        added, stored, born, passed, lost = self.added, self.stored, self.born, self.passed, self.lost
+        """``added``, ``given``, ``stored``, ``born``, ``passed``, ``lost`` and ``residual`` [m^3]."""
+        added, given, stored, born, passed, lost = (self.added, self.given, self.stored, self.born, self.passed,
+                                                    self.lost)
         return {
             "added": added,
+            "given": given,
             "stored": stored,
             "born": born,
             "passed": passed,
             "lost": lost,
-            "residual": added - stored - born - passed - lost,
+            "residual": added + given - stored - born - passed - lost,
         }
 
     # ------------------------------------------------------------------ step
@@ -306,6 +318,38 @@ class RunoffSource:
         if dt > 0.0 and rate.any():
             self._accumulate(rate * self._area * dt)
         return self._release()
+
+    def give(self, volume_at_node):
+        """Put water [m^3 per node] into the stores, routed and born like runoff.
+
+        For water that another component put on the ground (an increase of
+        ``surface_water__depth`` times the cell area); none goes on walls, and
+        what reaches an outlet leaves at once (``passed``). The next
+        :meth:`step` releases the stores that hold a particle volume.
+
+        Parameters
+        ----------
+        volume_at_node : (n_nodes,) array_like
+            Volumes [m^3], finite and >= 0.
+
+        Returns
+        -------
+        float
+            The volume given [m^3] (walls excluded), counted in :attr:`given`.
+
+        Raises
+        ------
+        ValueError
+            If the volumes are negative, non-finite or of the wrong size.
+        """
+        volume = np.asarray(volume_at_node, dtype=float)
+        if volume.shape != (self._n,) or not np.all(np.isfinite(volume)) or np.any(volume < 0.0):
+            raise ValueError(f"volume_at_node: expected {self._n} finite volumes >= 0 [m^3] at nodes")
+        volume = np.where(self._wall, 0.0, volume)
+        total = float(np.sum(volume))
+        self._given.add(total)
+        self._deliver(volume)
+        return total
 
     def lose(self, infiltration_at_node, evaporation_at_node, dt):
         r"""Take infiltration and evaporation from the stores over ``dt``.
@@ -402,7 +446,7 @@ class RunoffSource:
         """Everything that evolves (stores, routing, sums, random state), as
         a dict of arrays and plain numbers (for checkpoints; see :meth:`set_state`)."""
         state = {"store": self._store.copy(), "target": self._target.copy(), "channel_mode": self._channel_mode}
-        for name in ("added", "born", "passed", "lost"):
+        for name in _SUMS:
             total = getattr(self, "_" + name)
             state[name] = np.array([total.total, total.carry])
         state["rng"] = self._rng.bit_generator.state
@@ -422,7 +466,7 @@ class RunoffSource:
         self._store = store.copy()
         self._target = target.copy()
         self._channel_mode = bool(state["channel_mode"])
-        for name in ("added", "born", "passed", "lost"):
+        for name in _SUMS:
             total = getattr(self, "_" + name)
             total.total, total.carry = (float(v) for v in state[name])
         self._rng.bit_generator.state = state["rng"]

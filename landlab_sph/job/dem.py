@@ -19,8 +19,6 @@ from landlab import NodeStatus, RasterModelGrid
 __all__ = ["read_dem", "read_node_raster", "set_outlets", "channel_routing", "bundled_dem", "coarsen_dem", "DATA_DIR"]
 
 DEFAULT_NODATA = -9999.0
-# fields a FlowAccumulator run would change that are not flow routing
-_FLOW_ACCUMULATOR_WRITES = ("water__unit_flux_in", "surface_water__discharge")
 
 
 def _read_esri_ascii(path):
@@ -211,8 +209,11 @@ def channel_routing(grid, channel_area_threshold, *, depression_finder=None, rec
     """Flow receivers and the channel mask, for runoff births in channel mode.
 
     Uses the grid's ``flow__receiver_node`` and ``drainage_area`` when present
-    (a FlowAccumulator already ran); otherwise runs
-    ``FlowAccumulator(grid, flow_director="D8")``, which adds those fields.
+    (the user's FlowAccumulator already ran; they are read, never written);
+    otherwise runs ``FlowAccumulator(flow_director="D8")`` on a private twin
+    of the grid (:func:`routing_twin`: same shape, spacing, origin, node
+    status and elevation), so that the grid's fields are left as they are
+    (no routing field is added, ``surface_water__discharge`` is untouched).
 
     Parameters
     ----------
@@ -224,7 +225,7 @@ def channel_routing(grid, channel_area_threshold, *, depression_finder=None, rec
         Passed to FlowAccumulator (e.g. ``"DepressionFinderAndRouter"``) so
         that water is routed through pits of an unfilled DEM.
     recompute : bool, optional
-        Run the FlowAccumulator even if the fields exist (after the bed changed).
+        Route on the twin even if the grid has routing fields (after the bed changed).
 
     Returns
     -------
@@ -236,7 +237,7 @@ def channel_routing(grid, channel_area_threshold, *, depression_finder=None, rec
     Examples
     --------
     A tilted 4 x 5 raster draining to its right edge: with a threshold of two
-    cells the two right-most core columns are channels.
+    cells the two right-most core columns are channels, and the grid gains no field.
 
     >>> from landlab import RasterModelGrid
     >>> grid = RasterModelGrid((4, 5))
@@ -245,31 +246,39 @@ def channel_routing(grid, channel_area_threshold, *, depression_finder=None, rec
     >>> receiver, is_channel = channel_routing(grid, 2.0)
     >>> is_channel.reshape(grid.shape)[1:3].astype(int).tolist()
     [[0, 0, 1, 1, 1], [0, 0, 1, 1, 1]]
+    >>> list(grid.at_node)
+    ['topographic__elevation']
     """
     threshold = float(channel_area_threshold)
     if not (np.isfinite(threshold) and threshold > 0.0):
         raise ValueError(f"channel_area_threshold: expected a finite number > 0 [m^2], got {channel_area_threshold!r}")
+    routed = grid
     if recompute or "flow__receiver_node" not in grid.at_node or "drainage_area" not in grid.at_node:
         from landlab.components import FlowAccumulator
 
         kwds = {} if depression_finder is None else {"depression_finder": depression_finder}
-        # FlowAccumulator writes surface_water__discharge and, when it is
-        # missing, adds water__unit_flux_in = 1 m/s: keep both as they were
-        kept = {name: np.array(grid.at_node[name]) for name in _FLOW_ACCUMULATOR_WRITES if name in grid.at_node}
-        FlowAccumulator(grid, flow_director="D8", **kwds).run_one_step()
-        for name in _FLOW_ACCUMULATOR_WRITES:
-            if name in kept:
-                grid.at_node[name][:] = kept[name]
-            elif name in grid.at_node:
-                grid.delete_field("node", name)
-    receiver = np.asarray(grid.at_node["flow__receiver_node"])
+        routed = routing_twin(grid)
+        FlowAccumulator(routed, flow_director="D8", **kwds).run_one_step()
+    receiver = np.asarray(routed.at_node["flow__receiver_node"])
     if receiver.ndim == 2:  # multiple-flow directors: keep the steepest receiver
-        share = np.asarray(grid.at_node["flow__receiver_proportions"])
+        share = np.asarray(routed.at_node["flow__receiver_proportions"])
         receiver = receiver[np.arange(receiver.shape[0]), np.argmax(share, axis=1)]
     receiver = np.where(receiver < 0, np.arange(receiver.size), receiver).astype(np.int64)
-    area = np.asarray(grid.at_node["drainage_area"], dtype=float)
+    area = np.asarray(routed.at_node["drainage_area"], dtype=float)
     is_channel = (area >= threshold) & (grid.status_at_node != NodeStatus.CLOSED)
     return receiver, is_channel
+
+
+def routing_twin(grid):
+    """A new RasterModelGrid like ``grid`` (shape, spacing, origin, node
+    status) holding only a copy of its ``topographic__elevation``: where the
+    channel routing runs a FlowAccumulator without touching the user's grid."""
+    twin = RasterModelGrid(grid.shape, xy_spacing=(float(grid.dx), float(grid.dy)),
+                           xy_of_lower_left=(float(grid.x_of_node[0]), float(grid.y_of_node[0])))
+    twin.status_at_node = np.asarray(grid.status_at_node).copy()
+    twin.add_field("topographic__elevation", np.array(grid.at_node["topographic__elevation"], dtype=float),
+                   at="node")
+    return twin
 
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"

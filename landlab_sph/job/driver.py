@@ -49,7 +49,7 @@ _RUNOFF_KEYS = {
 
 def _water_budget(sph):
     """The model's ``water_budget`` (both components: ``added``, ``removed``,
-    ``stored``, ``runoff`` inside ``added``, ``in_particles``, ``in_node_stores``)."""
+    ``stored``, ``runoff`` and ``given_by_grid`` inside ``added``, ``in_particles``, ``in_node_stores``)."""
     return dict(sph.water_budget)
 
 
@@ -74,7 +74,7 @@ def flood_budget(sph):
     w = _water_budget(sph)
     residual = w["added"] - w["removed"] - w["stored"]
     return {
-        "initial": w["added"] - w["runoff"],
+        "initial": w["added"] - w["runoff"] - w["given_by_grid"],
         "runoff": w["runoff"],
         "in_node_stores": w["in_node_stores"],
         "in_particles": w["in_particles"],
