@@ -29,6 +29,7 @@ FIELDS = {
         "m/s",
         "Sediment deposition flux from water column to bed (depth deposited per unit time)",
     ),
+    "sediment__outflux": ("m**3/s", "Sediment flux (volume per unit time of sediment leaving each node)"),
 }
 """Field name -> (units, doc) of every node field the components use."""
 

@@ -2,12 +2,16 @@ r"""ShallowWaterSPH's sediment exchange with the grid: the glue between
 :class:`landlab_sph.surface.swe_sediment.SuspendedSediment` (the 2D sediment
 physics, no landlab) and the grid fields it reads and changes
 (``topographic__elevation``, ``soil__depth``, ``sediment__erosion_flux``,
-``sediment__deposition_flux``).
+``sediment__deposition_flux``, ``sediment__outflux``).
 
 The bed moves by the exchange :math:`\Delta z = M (V_{dep} - V_{ero}) / ((1 - \phi) A)`
 (M the morphological factor, A the cell area) whenever
 :meth:`SurfaceSedimentExchange.move_bed` is called; the flux fields of a step
 are its exchange per unit cell area and time, in bed volume [m/s].
+``sediment__outflux`` [m^3/s] (Landlab's name and units, as SPACE writes it)
+is the grain volume that particles carried out of the domain over a step at
+each node where they left (the outlet nodes; 0 elsewhere), divided by the
+step: its time integral is ``sediment_budget``'s at-outlets volume.
 """
 
 import numpy as np
@@ -19,6 +23,7 @@ from landlab_sph.surface.swe_sediment import WATER_DENSITY, SedimentParameters, 
 __all__ = ["SurfaceSedimentExchange", "sediment_keywords"]
 
 _FLUX_FIELDS = ("sediment__erosion_flux", "sediment__deposition_flux")
+_OUTFLUX = "sediment__outflux"
 
 
 def sediment_keywords(grid, *, erosion_coefficient, critical_shear_stress, erosion_exponent, grain_size,
@@ -112,7 +117,8 @@ class SurfaceSedimentExchange:
         self.active = True
         n = self._grid.number_of_nodes
         self._run_exchange = [np.zeros(n), np.zeros(n)]
-        for name in _FLUX_FIELDS:
+        self._run_out = np.zeros(n)
+        for name in _FLUX_FIELDS + (_OUTFLUX,):
             if name not in self._grid.at_node:
                 self._grid.add_zeros(name, at="node", units=units(name))
 
@@ -148,9 +154,12 @@ class SurfaceSedimentExchange:
         store["sediment"] = grains - excess
         self.model.settle(store["x"], store["y"], excess)
 
-    def leave(self, sediment):
-        """Grains [m^3] of particles leaving at outlets."""
+    def leave(self, sediment, nodes):
+        """Grains [m^3] of particles leaving at outlets, at the nodes where they left
+        (for ``sediment__outflux``)."""
         self.model.budget["removed"] += float(np.sum(sediment))
+        if self.active:
+            np.add.at(self._run_out, nodes, sediment)
 
     def substep(self, store, pairs, slots, n_sorted, n_manning, g, kind, dt):
         """Diffusion, erosion and deposition of one sub-step ``dt`` [s] (pairs of its force pass)."""
@@ -184,6 +193,8 @@ class SurfaceSedimentExchange:
         for name, exchange in zip(_FLUX_FIELDS, self._run_exchange):
             self._grid.at_node[name][:] = exchange * scale
             exchange[:] = 0.0
+        self._grid.at_node[_OUTFLUX][:] = self._run_out / dt
+        self._run_out[:] = 0.0
         self.model.warn_if_fast_bed()
 
     # ------------------------------------------------- a failed step's undo
@@ -207,6 +218,7 @@ class SurfaceSedimentExchange:
             self._grid.at_node[name][:] = values
         for a in self._run_exchange:
             a[:] = 0.0
+        self._run_out[:] = 0.0
 
     # ---------------------------------------------------------- checkpoints
     def get_state(self):
@@ -218,7 +230,8 @@ class SurfaceSedimentExchange:
         state = {f"budget_{key}": value for key, value in budget.items()}
         state.update({f"record_{key}": value for key, value in record.items()})
         state.update(node_eroded=eroded, node_deposited=deposited, worst_step_ratio=worst,
-                     run_eroded=self._run_exchange[0], run_deposited=self._run_exchange[1])
+                     run_eroded=self._run_exchange[0], run_deposited=self._run_exchange[1],
+                     run_outflux=self._run_out)
         return state
 
     def set_state(self, state):
@@ -239,3 +252,4 @@ class SurfaceSedimentExchange:
                                   float(state["worst_step_ratio"]), record))
         self._run_exchange = [np.array(state["run_eroded"], dtype=float),
                               np.array(state["run_deposited"], dtype=float)]
+        self._run_out = np.array(state["run_outflux"], dtype=float)

@@ -306,6 +306,7 @@ class ShallowWaterSPH(Checkpointed, Component):
         soil__depth=("inout", True),
         sediment__erosion_flux=("out", True),
         sediment__deposition_flux=("out", True),
+        sediment__outflux=("out", True),  # grains leaving at outlet nodes (_surface_sediment)
     )
 
     def __init__(
@@ -893,9 +894,17 @@ class ShallowWaterSPH(Checkpointed, Component):
         gone = where != OPEN
         if gone.any():
             self._removed += float(np.sum(st["volume"][gone]))
-            self._sediment.leave(st["sediment"][gone])
+            self._sediment.leave(st["sediment"][gone], self._nodes_left(st["x"][gone], st["y"][gone]))
             self._forces.remove(gone, st.ids)
             st.remove(gone)
+
+    def _nodes_left(self, x, y):
+        """The node where each particle at (x, y) [m] left the domain: the node
+        whose cell holds it, or the grid's nearest node if it is off the grid."""
+        nx, ny = self._shape[1], self._shape[0]
+        i = np.clip(np.floor((x - self._x0) / self._dx + 0.5), 0, nx - 1).astype(np.int64)
+        j = np.clip(np.floor((y - self._y0) / self._dy + 0.5), 0, ny - 1).astype(np.int64)
+        return j * nx + i
 
     def _refine(self):
         """Split and merge particles (between sub-steps, on the depths of the

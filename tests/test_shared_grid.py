@@ -249,3 +249,31 @@ def test_channel_mode_leaves_the_users_flow_accumulator_fields_alone():
     q = grid.at_node["surface_water__discharge"]
     d, u = grid.at_node["surface_water__depth"], grid.at_node["surface_water__velocity"]
     assert q.any() and np.array_equal(q, d * u * grid.dx)
+
+
+# ------------------------------------------------- sediment with Landlab's names
+def test_sediment_outflux_integrates_to_the_sediment_budgets_outflow():
+    """Water eroding a flume runs out at its right edge: the time integral of
+    ``sediment__outflux`` [m^3/s] (Landlab's name and units) over the run is
+    the grain volume the sediment budget counts out at the outlets, to
+    round-off; the field is 0 at every node but the outlets."""
+    grid = RasterModelGrid((5, 12), xy_spacing=1.0)
+    grid.set_closed_boundaries_at_grid_edges(False, True, True, True)
+    grid.add_field("topographic__elevation", 0.05 * (11.0 - grid.x_of_node), at="node")
+    d = grid.add_zeros("surface_water__depth", at="node")
+    d[grid.core_nodes] = 0.1
+    sph = ShallowWaterSPH(grid, mannings_n=0.03, erosion_coefficient=2e-5, grain_size=2e-4)
+    assert ShallowWaterSPH._info["sediment__outflux"]["units"] == "m**3/s"
+    outlet = grid.status_at_node == NodeStatus.FIXED_VALUE
+    out = 0.0
+    dt = 0.5
+    for _ in range(8):
+        sph.run_one_step(dt)
+        q = grid.at_node["sediment__outflux"]
+        assert np.all(q[~outlet] == 0.0) and np.all(q >= 0.0)
+        out += float(np.sum(q)) * dt
+    s = sph.sediment_budget
+    at_outlets = s["removed"] - s["deposited"]
+    assert at_outlets > 0.1 * s["eroded"] > 0.0  # 0.0078 of 0.032 m^3 eroded
+    assert out == pytest.approx(at_outlets, rel=1e-12)
+    assert abs(s["residual"]) < 1e-12 * s["added"]
