@@ -102,8 +102,9 @@ class ShallowWaterSPH(Checkpointed, Component):
     step moves the bed by more than that fraction of the water depth;
     :attr:`morphology` reports the bed-evolution time represented.
 
-    Runoff: when the grid has ``water__unit_flux_in`` (node, m/s; from
-    PrecipitationDistribution, SoilInfiltrationGreenAmpt or the user), each
+    Runoff: when the grid has ``water__unit_flux_in`` (node, m/s; written by
+    the user, e.g. from PrecipitationDistribution's ``rainfall__flux`` by
+    :func:`landlab_sph.job.forcing.rainfall_to_runoff`), each
     :meth:`run_one_step` adds ``rate * dx * dy * dt`` to a store per node (at the
     start of the step) and every store that holds a particle volume
     (``runoff_particle_volume``) gives birth to particles inside its node's cell

@@ -37,7 +37,11 @@ def __getattr__(name):
         from landlab_sph import components
 
         return getattr(components, name)
+    if name == "rainfall_to_runoff":  # imports landlab: on first use
+        from landlab_sph.job.forcing import rainfall_to_runoff
+
+        return rainfall_to_runoff
     raise AttributeError(f"module 'landlab_sph' has no attribute {name!r}")
 
 
-__all__ = [*_COMPONENTS, "SPHStepError"]
+__all__ = [*_COMPONENTS, "SPHStepError", "rainfall_to_runoff"]

@@ -277,3 +277,31 @@ def test_sediment_outflux_integrates_to_the_sediment_budgets_outflow():
     assert at_outlets > 0.1 * s["eroded"] > 0.0  # 0.0078 of 0.032 m^3 eroded
     assert out == pytest.approx(at_outlets, rel=1e-12)
     assert abs(s["residual"]) < 1e-12 * s["added"]
+
+
+# ---------------------------------------------------------------- rainfall
+def test_rainfall_to_runoff_converts_precipitation_distributions_mm_per_hour():
+    """PrecipitationDistribution's storm intensity (``rainfall__flux`` at the
+    grid, mm/h) becomes ``water__unit_flux_in`` = I / 3.6e6 m/s at every node:
+    36 mm/h is 1e-5 m/s; a node field (SpatialPrecipitationDistribution) node by node."""
+    from landlab.components import PrecipitationDistribution
+
+    import landlab_sph
+
+    grid = RasterModelGrid((4, 5), xy_spacing=10.0)
+    precip = PrecipitationDistribution(grid, mean_storm_duration=1.0, mean_interstorm_duration=2.0,
+                                       mean_storm_depth=10.0, total_t=20.0, random_seed=3)
+    seen = 0
+    for _, intensity in precip.yield_storm_interstorm_duration_intensity():
+        rate = landlab_sph.rainfall_to_runoff(grid)
+        assert float(np.asarray(grid.at_grid["rainfall__flux"]).ravel()[0]) == intensity
+        assert np.all(rate == intensity / 3.6e6) and rate is grid.at_node["water__unit_flux_in"]
+        seen += intensity > 0.0
+    assert seen >= 2
+    grid.at_grid["rainfall__flux"] = 36.0
+    assert np.all(landlab_sph.rainfall_to_runoff(grid) == 1e-5)
+    grid.add_field("rainfall__flux", np.arange(20.0) * 3.6, at="node")  # the node field wins
+    assert np.allclose(landlab_sph.rainfall_to_runoff(grid), np.arange(20.0) * 1e-6, rtol=1e-15, atol=0.0)
+    grid.at_node["rainfall__flux"][3] = -1.0
+    with pytest.raises(ValueError, match="^rainfall__flux: expected finite values >= 0"):
+        landlab_sph.rainfall_to_runoff(grid)

@@ -7,6 +7,9 @@ User layer; each piece wraps a Landlab component:
   interstorm)`` in SI units;
 * :class:`GreenAmptRunoff` turns rain into runoff (``water__unit_flux_in``) with
   ``SoilInfiltrationGreenAmpt``;
+* :func:`rainfall_to_runoff` writes ``water__unit_flux_in`` [m/s] from the
+  ``rainfall__flux`` [mm/h] of ``PrecipitationDistribution`` (or
+  ``SpatialPrecipitationDistribution``);
 * :class:`Hillslope` moves ``topographic__elevation`` between storms with
   ``LinearDiffuser`` or ``TaylorNonLinearDiffuser``.
 """
@@ -14,10 +17,64 @@ User layer; each piece wraps a Landlab component:
 import numpy as np
 from landlab import NodeStatus, RasterModelGrid
 
-__all__ = ["Storm", "storm_sequence", "GreenAmptRunoff", "Hillslope", "SECONDS_PER_YEAR"]
+__all__ = ["Storm", "storm_sequence", "GreenAmptRunoff", "Hillslope", "SECONDS_PER_YEAR", "rainfall_to_runoff"]
 
 SECONDS_PER_YEAR = 365.25 * 86400.0
 _MM_PER_H = 1e-3 / 3600.0  # m/s in 1 mm/h
+
+
+def rainfall_to_runoff(grid):
+    r"""Set ``water__unit_flux_in`` [m/s] at every node from the grid's ``rainfall__flux`` [mm/h].
+
+    Neither ``PrecipitationDistribution`` nor ``SoilInfiltrationGreenAmpt``
+    writes ``water__unit_flux_in``, the runoff rate the components read:
+    ``PrecipitationDistribution`` writes the storm's intensity as
+    ``rainfall__flux`` at the grid (one number, mm/h with its storm depths in
+    mm and durations in hours), ``SpatialPrecipitationDistribution`` at the
+    nodes (mm/h). This sets :math:`r = I / (3.6 \times 10^6)` [m/s] (all the
+    rain runs off; infiltration is for the components' ``infiltration_rate``
+    or a SoilInfiltrationGreenAmpt on the same grid, which takes from the
+    shared ``surface_water__depth``), adding the field if it is missing.
+
+    Parameters
+    ----------
+    grid : RasterModelGrid
+        With ``rainfall__flux`` at the grid or at the nodes [mm/h].
+
+    Returns
+    -------
+    ndarray
+        The ``water__unit_flux_in`` field [m/s].
+
+    Raises
+    ------
+    ValueError
+        If ``rainfall__flux`` is on neither, or is negative or not finite.
+
+    Examples
+    --------
+    36 mm/h is 1e-5 m/s:
+
+    >>> from landlab import RasterModelGrid
+    >>> grid = RasterModelGrid((3, 3))
+    >>> grid.at_grid["rainfall__flux"] = 36.0
+    >>> float(rainfall_to_runoff(grid)[4])
+    1e-05
+    """
+    if "rainfall__flux" in grid.at_node:
+        intensity = np.asarray(grid.at_node["rainfall__flux"], dtype=float)
+    elif "rainfall__flux" in grid.at_grid:
+        intensity = np.full(grid.number_of_nodes, float(np.asarray(grid.at_grid["rainfall__flux"]).ravel()[0]))
+    else:
+        raise ValueError("rainfall__flux: expected a field at the grid (PrecipitationDistribution) or at the "
+                         "nodes (SpatialPrecipitationDistribution) [mm/h], found none")
+    if not np.all(np.isfinite(intensity)) or np.any(intensity < 0.0):
+        raise ValueError("rainfall__flux: expected finite values >= 0 [mm/h]")
+    if "water__unit_flux_in" not in grid.at_node:
+        grid.add_zeros("water__unit_flux_in", at="node", units="m/s")
+    rate = grid.at_node["water__unit_flux_in"]
+    rate[:] = intensity / 3.6e6  # mm/h -> m/s, correctly rounded
+    return rate
 
 
 class Storm(tuple):
