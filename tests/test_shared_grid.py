@@ -305,3 +305,52 @@ def test_rainfall_to_runoff_converts_precipitation_distributions_mm_per_hour():
     grid.at_node["rainfall__flux"][3] = -1.0
     with pytest.raises(ValueError, match="^rainfall__flux: expected finite values >= 0"):
         landlab_sph.rainfall_to_runoff(grid)
+
+
+# ------------------------------------------- SoilInfiltrationGreenAmpt on the same grid
+def test_green_ampt_on_the_same_grid_takes_what_it_reports():
+    """SoilInfiltrationGreenAmpt and ShallowWaterSPH on one grid, alternating:
+    the volume Landlab's component reports infiltrated (the change of
+    ``soil_water_infiltration__depth`` x cell area) is the water budget's
+    ``taken_by_grid`` to round-off, it left the particles, and the budget closes."""
+    from landlab.components import SoilInfiltrationGreenAmpt
+
+    grid, sph = pond(depth=0.2)
+    soil = grid.add_full("soil_water_infiltration__depth", 0.01, at="node")
+    ga = SoilInfiltrationGreenAmpt(grid, hydraulic_conductivity=1e-5, soil_type="sandy loam")
+    soil0 = soil.copy()
+    in_particles0 = sph.water_budget["in_particles"]
+    for _ in range(6):
+        ga.run_one_step(5.0)
+        sph.run_one_step(5.0)  # takes what the soil took in the 5 s before
+    reported = float(np.sum(soil - soil0)) * grid.dx * grid.dy
+    b = sph.water_budget
+    assert reported > 0.01 * in_particles0  # 0.15 m^3 of the 12.8 m^3 pond
+    assert b["taken_by_grid"] == pytest.approx(reported, rel=1e-12)
+    assert in_particles0 - b["in_particles"] == pytest.approx(reported, rel=1e-11)
+    assert abs(b["residual"]) < 1e-12 * b["added"]
+
+
+def test_a_failed_step_leaves_the_cut_to_the_next_one():
+    """A step that fails after taking a cut puts everything back (particles,
+    budget, the user's cut field); the next step takes the cut once."""
+    import landlab_sph
+
+    grid, sph = pond()
+    d = grid.at_node["surface_water__depth"]
+    d[CUT] *= 0.7
+    cut_field = d.copy()
+    asked = float(np.sum(sph._shared.written[CUT] - d[CUT])) * grid.dx * grid.dy
+    before = (sph.particles.copy(deep=True), sph.water_budget)
+
+    def fail(dt):
+        raise FloatingPointError("injected")
+
+    sph._step = fail
+    with pytest.raises(landlab_sph.SPHStepError):
+        sph.run_one_step(0.5)
+    assert sph.particles.equals(before[0]) and sph.water_budget == before[1]
+    assert np.array_equal(d, cut_field)
+    del sph._step
+    sph.run_one_step(0.5)
+    assert sph.water_budget["taken_by_grid"] == pytest.approx(asked, rel=1e-13)
