@@ -97,7 +97,8 @@ class ShallowWaterSPH(Checkpointed, Component):
     fraction of the water depth; the flow sees it from the next sub-step)
     and at its end; with ``soil__depth`` only soil is eroded and
     ``soil__depth`` changes with the bed. ``sediment_budget`` counts the grain
-    volumes; particles leaving at outlets carry theirs into its ``removed``.
+    volumes; particles leaving at outlets carry theirs into its ``removed``
+    and into ``sediment__outflux`` [m^3/s] at the outlet node, over the step.
     With ``bed_change_fraction`` the factor adapts step by step so that no
     step moves the bed by more than that fraction of the water depth;
     :attr:`morphology` reports the bed-evolution time represented.
@@ -111,7 +112,8 @@ class ShallowWaterSPH(Checkpointed, Component):
     (a :class:`landlab_sph.engine.runoff.RunoffSource`). With ``channel_area_threshold``
     (channel mode) runoff on hillslope nodes (drainage area below it, from the
     grid's ``flow__receiver_node`` and ``drainage_area`` when a FlowAccumulator
-    made them, else from a D8 FlowAccumulator run here) is routed down the flow
+    made them, else from a D8 FlowAccumulator run here on a private copy of
+    the grid, which adds no field to yours) is routed down the flow
     receivers to the first channel node and born there, so particles exist only
     in channels. The hillslope routing assumes *zero travel time*: water reaches
     its channel node in the step in which it falls. ``water_budget`` counts the
@@ -233,7 +235,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         Drainage area [m^2] from which a node is a channel node (channel mode);
         None (default) gives local mode: particles are born where runoff falls.
         When the bed changes, the routing is recomputed (by a FlowAccumulator run
-        here if the flow fields were not on the grid at construction; otherwise
+        here, on a private copy of the grid, if the flow fields were not on the
+        grid at construction; otherwise
         the grid's fields are read again, so rerun your FlowAccumulator first).
     runoff_particle_volume : float, optional
         Volume of each particle born from runoff [m^3]; default
@@ -678,8 +681,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         ------
         ValueError
             If dt is not a finite number > 0, ``status_at_node`` changed since
-            construction, or the elevation, soil depth or runoff rate has
-            non-finite (or negative) values; nothing is changed.
+            construction, or the elevation, soil depth, runoff rate or water
+            depth has non-finite (or negative) values; nothing is changed.
         landlab_sph.SPHStepError
             If anything fails within the step (a non-finite or unstable
             state, or an error of the engine, its ``__cause__``); particles,
