@@ -32,7 +32,7 @@ from landlab_sph.surface.gauge import check_segments, outlet_fence
 from landlab_sph.surface.refine import Refinement, refine_store
 from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_onto_bed
 from landlab_sph.surface.terrain import bicubic_coefficients, curvature_at, curvature_bound, fill_solid, sample_bed
-from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes
+from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes, nearest_nodes
 from landlab_sph.surface.walls import keep_out_of_walls, node_kinds_at, wall_clearance
 
 _PARTICLE_FIELDS = {
@@ -898,17 +898,10 @@ class ShallowWaterSPH(Checkpointed, Component):
         gone = where != OPEN
         if gone.any():
             self._removed += float(np.sum(st["volume"][gone]))
-            self._sediment.leave(st["sediment"][gone], self._nodes_left(st["x"][gone], st["y"][gone]))
+            self._sediment.leave(st["sediment"][gone], nearest_nodes(st["x"][gone], st["y"][gone], self._x0, self._y0,
+                                                                     self._dx, self._dy, *self._shape))
             self._forces.remove(gone, st.ids)
             st.remove(gone)
-
-    def _nodes_left(self, x, y):
-        """The node where each particle at (x, y) [m] left the domain: the node
-        whose cell holds it, or the grid's nearest node if it is off the grid."""
-        nx, ny = self._shape[1], self._shape[0]
-        i = np.clip(np.floor((x - self._x0) / self._dx + 0.5), 0, nx - 1).astype(np.int64)
-        j = np.clip(np.floor((y - self._y0) / self._dy + 0.5), 0, ny - 1).astype(np.int64)
-        return j * nx + i
 
     def _refine(self):
         """Split and merge particles (between sub-steps, on the depths of the

@@ -28,7 +28,7 @@ import numpy as np
 
 from landlab_sph.engine._numba import jit, pjit, prange
 
-__all__ = ["OPEN", "WALL", "OUTLET", "OUTSIDE", "classify_nodes", "cell_of", "node_at", "nodes_at"]
+__all__ = ["OPEN", "WALL", "OUTLET", "OUTSIDE", "classify_nodes", "cell_of", "node_at", "nodes_at", "nearest_nodes"]
 
 OPEN = 0
 WALL = 1
@@ -80,3 +80,15 @@ def nodes_at(x, y, x0, y0, dx, dy, nrows, ncols):
     for p in prange(n):
         out[p] = node_at(x[p], y[p], x0, y0, dx, dy, nrows, ncols)
     return out
+
+
+def nearest_nodes(x, y, x0, y0, dx, dy, nrows, ncols):
+    """:func:`nodes_at` of arrays of points, with points off the grid given the
+    grid's nearest node (e.g. where a particle that left the domain left it).
+
+    >>> nearest_nodes(np.array([0.4, -3.0, 9.0]), np.array([0.0, 1.2, 9.0]), 0.0, 0.0, 1.0, 1.0, 3, 4).tolist()
+    [0, 4, 11]
+    """
+    i = np.clip(np.floor((np.asarray(x) - x0) / dx + 0.5), 0, ncols - 1).astype(np.int64)
+    j = np.clip(np.floor((np.asarray(y) - y0) / dy + 0.5), 0, nrows - 1).astype(np.int64)
+    return j * ncols + i
