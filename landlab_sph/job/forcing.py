@@ -160,8 +160,14 @@ class GreenAmptRunoff:
 
     Infiltration runs on a twin grid of the same shape, so that its
     ``surface_water__depth`` (the rain of one step) is not the flood's
-    ``surface_water__depth`` (an output of ShallowWaterSPH). Only rain
-    infiltrates; water already flowing as particles does not.
+    ``surface_water__depth``. Only rain infiltrates; water already flowing as
+    particles does not. That is this model's choice, kept because the flood's
+    shared depth would change it: on the flood's grid (where
+    SoilInfiltrationGreenAmpt may run too, ShallowWaterSPH taking what it
+    infiltrates from the particles, ``taken_by_grid``) the soil would also take
+    standing and flowing water, and rain still waiting in the runoff node
+    stores (less than a particle's volume) is not in ``surface_water__depth``,
+    so it could not infiltrate before it is born.
 
     Parameters
     ----------
