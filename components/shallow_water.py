@@ -15,7 +15,7 @@ from landlab import Component, RasterModelGrid
 from landlab_sph.components._checkpoint import Checkpointed
 from landlab_sph.components import _checks as checks
 from landlab_sph.components._fields import grid_kept_on_failure, info, step_kept_on_failure
-from landlab_sph.components._losses import StandingWaterLosses
+from landlab_sph.components._losses import SharedDepth, StandingWaterLosses
 from landlab_sph.components._runoff import GridRunoff
 from landlab_sph.components._surface_sediment import SurfaceSedimentExchange, sediment_keywords
 from landlab_sph.engine.kernels import KERNEL_CODES, kernel_code
@@ -32,7 +32,7 @@ from landlab_sph.surface.gauge import check_segments, outlet_fence
 from landlab_sph.surface.refine import Refinement, refine_store
 from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_onto_bed
 from landlab_sph.surface.terrain import bicubic_coefficients, curvature_at, curvature_bound, fill_solid, sample_bed
-from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes
+from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes, nearest_nodes
 from landlab_sph.surface.walls import keep_out_of_walls, node_kinds_at, wall_clearance
 
 _PARTICLE_FIELDS = {
@@ -97,24 +97,36 @@ class ShallowWaterSPH(Checkpointed, Component):
     fraction of the water depth; the flow sees it from the next sub-step)
     and at its end; with ``soil__depth`` only soil is eroded and
     ``soil__depth`` changes with the bed. ``sediment_budget`` counts the grain
-    volumes; particles leaving at outlets carry theirs into its ``removed``.
+    volumes; particles leaving at outlets carry theirs into its ``removed``
+    and into ``sediment__outflux`` [m^3/s] at the outlet node, over the step.
     With ``bed_change_fraction`` the factor adapts step by step so that no
     step moves the bed by more than that fraction of the water depth;
     :attr:`morphology` reports the bed-evolution time represented.
 
-    Runoff: when the grid has ``water__unit_flux_in`` (node, m/s; from
-    PrecipitationDistribution, SoilInfiltrationGreenAmpt or the user), each
+    Runoff: when the grid has ``water__unit_flux_in`` (node, m/s; written by
+    the user, e.g. from PrecipitationDistribution's ``rainfall__flux`` by
+    :func:`landlab_sph.job.forcing.rainfall_to_runoff`), each
     :meth:`run_one_step` adds ``rate * dx * dy * dt`` to a store per node (at the
     start of the step) and every store that holds a particle volume
     (``runoff_particle_volume``) gives birth to particles inside its node's cell
     (a :class:`landlab_sph.engine.runoff.RunoffSource`). With ``channel_area_threshold``
     (channel mode) runoff on hillslope nodes (drainage area below it, from the
     grid's ``flow__receiver_node`` and ``drainage_area`` when a FlowAccumulator
-    made them, else from a D8 FlowAccumulator run here) is routed down the flow
+    made them, else from a D8 FlowAccumulator run here on a private copy of
+    the grid, which adds no field to yours) is routed down the flow
     receivers to the first channel node and born there, so particles exist only
     in channels. The hillslope routing assumes *zero travel time*: water reaches
     its channel node in the step in which it falls. ``water_budget`` counts the
     runoff and the water still in the node stores.
+
+    Sharing the grid: ``surface_water__depth`` is ``inout``, as for
+    Landlab's OverlandFlow and SoilInfiltrationGreenAmpt. A decrease that
+    another component makes between two steps (e.g. infiltration) takes that
+    volume (decrease x cell area) from the particles over the node, and from
+    its runoff store if they hold less; an increase is put into the node's
+    runoff store and born as particles; ``water_budget`` counts them as
+    ``taken_by_grid`` and ``given_by_grid``
+    (:class:`landlab_sph.components._losses.SharedDepth`).
 
     Gauges: :attr:`outlet_hydrograph` is the discharge through gauge lines one
     cell inside the outlets, and ``gauges`` adds lines of the user's; each
@@ -223,7 +235,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         Drainage area [m^2] from which a node is a channel node (channel mode);
         None (default) gives local mode: particles are born where runoff falls.
         When the bed changes, the routing is recomputed (by a FlowAccumulator run
-        here if the flow fields were not on the grid at construction; otherwise
+        here, on a private copy of the grid, if the flow fields were not on the
+        grid at construction; otherwise
         the grid's fields are read again, so rerun your FlowAccumulator first).
     runoff_particle_volume : float, optional
         Volume of each particle born from runoff [m^3]; default
@@ -291,12 +304,13 @@ class ShallowWaterSPH(Checkpointed, Component):
     _info = info(
         topographic__elevation=("inout", False),  # changed by erosion and deposition
         water__unit_flux_in=("in", True),
-        surface_water__depth=("out", False),
+        surface_water__depth=("inout", False),  # shared: others' changes honoured (_losses.SharedDepth)
         surface_water__velocity=("out", False),
         surface_water__discharge=("out", False),
         soil__depth=("inout", True),
         sediment__erosion_flux=("out", True),
         sediment__deposition_flux=("out", True),
+        sediment__outflux=("out", True),  # grains leaving at outlet nodes (_surface_sediment)
     )
 
     def __init__(
@@ -381,9 +395,11 @@ class ShallowWaterSPH(Checkpointed, Component):
         gauge_lines = check_segments([] if gauges is None else gauges)
         self._shape = grid.shape
         self._node_kind = classify_nodes(grid.status_at_node, self._shape)
-        super().__init__(grid)
 
         with grid_kept_on_failure(grid):
+            if "surface_water__depth" not in grid.at_node:  # inout: Landlab's Component requires it
+                grid.add_zeros("surface_water__depth", at="node", units="m")
+            super().__init__(grid)
             self._x0 = float(grid.x_of_node[0])
             self._y0 = float(grid.y_of_node[0])
             self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy, wall_clearance(self._node_kind))
@@ -406,12 +422,14 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._sediment = SurfaceSedimentExchange(grid, self._node_kind.ravel() == OPEN, self._g, **sediment)
             self._runoff = GridRunoff(grid, self._node_kind, threshold, volume, seed)
             self._losses = StandingWaterLosses(grid, infiltration_rate, evaporation_rate)
+            self._shared = SharedDepth(grid, self._node_kind.ravel() == OPEN)
             self._hydrograph = ([], [], [], [])  # time, discharge, counted removal, user gauges
             self.initialize_output_fields()  # an existing surface_water__depth (the initial depth) stays
             restoring = getattr(self, "_restoring", False)  # from_state brings its own particles
             if initial_depth is not None and np.any(initial_depth > 0.0) and not restoring:
                 self._seed_from_depth(initial_depth)
             self._update_grid_fields()
+            self._shared.remember()
 
     # ------------------------------------------------------------------ input
     def _read_bed(self):
@@ -492,19 +510,24 @@ class ShallowWaterSPH(Checkpointed, Component):
 
     @property
     def water_budget(self):
-        """Water volumes [m^3]: ``added`` (runoff plus particles added or seeded),
-        ``removed`` (``at_outlets``, by particles or by runoff that fell on an
-        outlet node, plus ``infiltrated`` and ``evaporated``), ``stored`` (in
-        particles and node stores) and ``residual = added - removed - stored``;
-        the splits: ``runoff`` (runoff added), ``at_outlets``, ``infiltrated``,
-        ``evaporated``, ``in_particles`` and ``in_node_stores``."""
+        """Water volumes [m^3]: ``added`` (runoff plus particles added or seeded
+        plus ``given_by_grid``), ``removed`` (``at_outlets``, by particles or by
+        runoff that fell on an outlet node, plus ``infiltrated``,
+        ``evaporated`` and ``taken_by_grid``), ``stored`` (in particles and
+        node stores) and ``residual = added - removed - stored``; the splits:
+        ``runoff`` (runoff added), ``at_outlets``, ``infiltrated``,
+        ``evaporated``, ``in_particles``, ``in_node_stores``, and
+        ``given_by_grid`` / ``taken_by_grid``, the water that other components
+        added to or took from ``surface_water__depth`` between steps
+        (:class:`~landlab_sph.components._losses.SharedDepth`)."""
         src = self._runoff.source
         in_particles = float(np.sum(self._store["volume"]))
         in_stores = src.stored
         losses = self._losses
-        added = self._added + src.added
+        shared = self._shared
+        added = self._added + src.added + shared.given
         at_outlets = self._removed + src.passed
-        removed = at_outlets + losses.infiltrated + losses.evaporated
+        removed = at_outlets + losses.infiltrated + losses.evaporated + shared.taken
         stored = in_particles + in_stores
         return {
             "added": added,
@@ -517,6 +540,8 @@ class ShallowWaterSPH(Checkpointed, Component):
             "evaporated": losses.evaporated,
             "in_particles": in_particles,
             "in_node_stores": in_stores,
+            "given_by_grid": shared.given,
+            "taken_by_grid": shared.taken,
         }
 
     @property
@@ -656,8 +681,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         ------
         ValueError
             If dt is not a finite number > 0, ``status_at_node`` changed since
-            construction, or the elevation, soil depth or runoff rate has
-            non-finite (or negative) values; nothing is changed.
+            construction, or the elevation, soil depth, runoff rate or water
+            depth has non-finite (or negative) values; nothing is changed.
         landlab_sph.SPHStepError
             If anything fails within the step (a non-finite or unstable
             state, or an error of the engine, its ``__cause__``); particles,
@@ -672,6 +697,7 @@ class ShallowWaterSPH(Checkpointed, Component):
         dt = checks.number("dt", dt, lo=0.0, lo_open=True, units="s")
         checks.unchanged_status("ShallowWaterSPH", self._grid.status_at_node, self._status_read)
         checks.node_field(self._grid, "water__unit_flux_in", lo=0.0, units="m/s")
+        checks.node_field(self._grid, "surface_water__depth", lo=0.0, units="m")
         self._n_node = self._mannings.at_node()  # parameters given as node fields: read (and checked) again
         self._sediment.read_parameters()
         z = self._grid.at_node["topographic__elevation"]
@@ -688,6 +714,7 @@ class ShallowWaterSPH(Checkpointed, Component):
         self._forces.lists = None
         self._zone_runoff = 0.0
         with step_kept_on_failure(self, restore):
+            self._share_depth()
             self._births(dt)
             self._lose_standing_water(dt)
             remaining = dt
@@ -712,6 +739,7 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._sediment.finish(dt, idle=max(remaining, 0.0))
             self._time = start + dt
             self._update_grid_fields()
+            self._shared.remember()
             n_user = self._gauge_lines.shape[0]
             passed = self.runoff.passed - passed_before
             self._hydrograph[0].append(self._time)
@@ -728,6 +756,7 @@ class ShallowWaterSPH(Checkpointed, Component):
         sed_saved = self._sediment.save()
         runoff_saved = self._runoff.get_state()
         losses_saved = self._losses.get_state()
+        shared_saved = self._shared.get_state()
         log_saved = dict(self._refinement_log)
 
         def restore():
@@ -735,6 +764,7 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._sediment.restore(sed_saved)
             self._runoff.set_state(runoff_saved)
             self._losses.set_state(losses_saved)
+            self._shared.set_state(shared_saved)
             self._time, self._removed, self._z_read, self._coef, self._kappa = saved[1:]
             for series, per_step in zip(self._hydrograph, (1, 1, 1, self._gauge_lines.shape[0])):
                 del series[n_hydrograph * per_step:]
@@ -760,6 +790,25 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._store.add(x=x, y=y, volume=volumes, h=min(self._eta * self._spacing, self._h_max))
             self._forces.valid = False
 
+    def _share_depth(self):
+        """Honour the changes other components made to ``surface_water__depth``
+        since the last step (:class:`~landlab_sph.components._losses.SharedDepth`);
+        the grains of columns whose water is all taken settle on the bed under them."""
+        st = self._store
+        gone = self._shared.exchange(self.runoff, st, (self._x0, self._y0, self._dx, self._dy, *self._shape),
+                                     self._ensure_forces)
+        if gone is not None:
+            self._drop_columns(gone)
+
+    def _drop_columns(self, gone):
+        """After their volumes changed: strand the grains of the columns ``gone`` (and
+        those above the concentration bound) and remove those columns."""
+        st = self._store
+        self._forces.valid = False
+        self._sediment.strand(st, gone)
+        if gone.any():
+            st.remove(gone)
+
     def _lose_standing_water(self, dt):
         """Infiltration and evaporation of ``dt`` [s] from the node stores and the
         columns (at their depth at the start of the step); the grains of columns
@@ -769,12 +818,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         if len(st):
             self._ensure_forces()
         gone = self._losses.apply(self.runoff, st, (self._x0, self._y0, self._dx, self._dy, *self._shape), dt)
-        if gone is None:
-            return
-        self._forces.valid = False
-        self._sediment.strand(st, gone)
-        if gone.any():
-            st.remove(gone)
+        if gone is not None:
+            self._drop_columns(gone)
 
     # ------------------------------------------------------------- the step
     def _accelerations(self, vx, vy):
@@ -853,7 +898,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         gone = where != OPEN
         if gone.any():
             self._removed += float(np.sum(st["volume"][gone]))
-            self._sediment.leave(st["sediment"][gone])
+            self._sediment.leave(st["sediment"][gone], nearest_nodes(st["x"][gone], st["y"][gone], self._x0, self._y0,
+                                                                     self._dx, self._dy, *self._shape))
             self._forces.remove(gone, st.ids)
             st.remove(gone)
 
