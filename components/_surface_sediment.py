@@ -161,6 +161,11 @@ class SurfaceSedimentExchange:
         if self.active:
             np.add.at(self._run_out, nodes, sediment)
 
+    def bed_time_step(self, cfl_step):
+        """The hydrodynamic step [s] the bed allows (inf while off; see
+        :meth:`landlab_sph.surface.swe_sediment.SuspendedSediment.bed_time_step`)."""
+        return self.model.bed_time_step(cfl_step) if self.active else np.inf
+
     def substep(self, store, pairs, slots, n_sorted, n_manning, g, kind, dt):
         """Diffusion, erosion and deposition of one sub-step ``dt`` [s] (pairs of its force pass)."""
         if not self.active:
@@ -246,7 +251,7 @@ class SurfaceSedimentExchange:
 
         budget = entries("budget_", float)
         record = {**self.model.record, **entries("record_", float)}
-        for key in ("steps", "limited_steps", "steps_over_guard"):
+        for key in ("steps", "limited_steps", "short_steps", "steps_over_guard"):
             record[key] = int(record[key])
         self.model.restore_state((budget, np.array(state["node_eroded"]), np.array(state["node_deposited"]),
                                   float(state["worst_step_ratio"]), record))

@@ -211,10 +211,12 @@ class ShallowWaterSPH(Checkpointed, Component):
         the largest factor of a step.
     bed_change_fraction : float or None, optional
         None (default): every step uses ``morphological_factor``. A fraction f
-        in (0, 1): each hydrodynamic (CFL) step uses the largest factor in
-        [1, M] that keeps its bed change within f times the water depth at
-        every node (an adaptive morphological factor, so a long-term run stays
-        in the model's range of validity); the warning then fires only if the
+        in (0, 1): each hydrodynamic step is shortened (to no less than a
+        quarter of its CFL step) so that its bed change at the full factor M
+        stays within f times the water depth at every node, and a step whose
+        change still passes it uses the largest factor in [1, M] that keeps it
+        within (so a long-term run stays in the model's range of validity, and
+        the flow is sampled evenly in time); the warning then fires only if the
         flow moves the bed faster than that at factor 1. The bed-evolution time
         represented is ``morphology["time"]`` (M times the run time with a
         fixed factor): a driver that needs a given span runs until it is
@@ -646,10 +648,13 @@ class ShallowWaterSPH(Checkpointed, Component):
         time represented (sum over hydrodynamic steps of factor x step);
         ``steps``, the steps with sediment exchange; ``limited_steps``, those
         whose factor ``bed_change_fraction`` reduced below
-        ``morphological_factor``; ``steps_over_guard``, those whose bed
+        ``morphological_factor``; ``short_steps``, those the bed change
+        shortened (with ``bed_change_fraction`` a step is first shortened so
+        that it keeps the full factor); ``steps_over_guard``, those whose bed
         change passed the guard fraction of the depth (10%, or
         ``bed_change_fraction``); ``largest_ratio``, the largest bed change /
-        depth of a step."""
+        depth of a step; ``bed_rate``, the last step's largest bed change /
+        depth per second at factor 1 [1/s]."""
         return dict(self._sediment.record)
 
     def energy(self):
@@ -728,7 +733,7 @@ class ShallowWaterSPH(Checkpointed, Component):
                     raise FloatingPointError(f"stable time step is {stable}")
                 if not guard.started or refined:  # after the births (not a gain), or a split or merge
                     guard.restart(*self.energy())
-                sub = min(stable, remaining)
+                sub = min(stable, remaining, self._sediment.bed_time_step(stable))
                 q = self._gauge_discharges() if q is None else q
                 source = self._step(sub)
                 guard.check(*self.energy(), source=source)

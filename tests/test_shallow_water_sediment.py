@@ -284,8 +284,10 @@ def test_adaptive_morphological_factor_keeps_steps_within_the_fraction_and_the_b
     """The settling column at M = 1e6 for 2 s (30 CFL steps). With the fixed
     factor every step raises the bed by 0.22 of the depth (the guard's 0.1 is
     passed 30 times of 30: a warning). With ``bed_change_fraction`` 0.1 the
-    factor of every step drops to ~4.5e5, no step passes 0.1 and nothing
-    warns; the bed rises by the closed form v_s C0 / (1 - porosity) per
+    steps are shortened (0.1 / 0.22 x 0.9 of the CFL step) so that every step
+    but the first (no rate known yet: its factor drops to ~4.5e5) keeps the
+    full factor: the bed time is M x 2 s but for that first step (-1.8 %), no
+    step passes 0.1 and nothing warns; the bed rises by the closed form v_s C0 / (1 - porosity) per
     second of bed time represented (``morphology["time"]``) within 1%
     (measured 0.5% low: the SPH depth bias), and by the same as a fixed
     factor 10x smaller run 10x longer (same bed time) within 0.2% (the
@@ -301,9 +303,9 @@ def test_adaptive_morphological_factor_keeps_steps_within_the_fraction_and_the_b
     rec = adaptive.morphology
     assert not warned
     assert rec["steps_over_guard"] == 0 and rec["largest_ratio"] <= 0.1
-    assert rec["limited_steps"] == rec["steps"] >= 20
+    assert rec["limited_steps"] == 1 and rec["short_steps"] >= rec["steps"] - 2 >= 2 * 20
     bed_time = rec["time"]
-    assert 0.8e6 < bed_time < 1.0e6  # 2 s x 1e6 x 0.1 / 0.22
+    assert 0.97 * 2e6 < bed_time < 2e6
     assert np.ptp(dz) <= 2e-3 * dz.mean()  # uniform, but for footprints cut by the walls (0.13%)
     assert dz.mean() / bed_time == pytest.approx(vs * c0 / (1.0 - porosity), rel=0.01)
     # the bed time at a 10x smaller fixed factor: 10x the hydrodynamic time

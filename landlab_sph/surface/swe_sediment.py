@@ -328,6 +328,14 @@ def diffusion_rates(first, count, nbr, row_of, x, y, h, area, conc, diffusivity_
     return rate, bound
 
 
+BED_STEP_SAFETY = 0.9
+"""s_b: the bed's step aims at this fraction of ``bed_change_fraction`` (the
+rate changes from step to step) [-]."""
+BED_STEP_FLOOR = 0.25
+"""c_b: the bed shortens a hydrodynamic step to no less than this fraction of
+its CFL step [-]; a flow that erodes faster still gets a reduced factor."""
+
+
 class SuspendedSediment:
     r"""State and step of the suspended sediment of one ShallowWaterSPH.
 
@@ -352,7 +360,21 @@ class SuspendedSediment:
 
     the largest factor that keeps the step's bed change within f of the
     water depth d (the kernel-weighted mean depth of the particles reaching
-    the node) everywhere. With M = 1
+    the node) everywhere. The factor is the last resort: first the
+    hydrodynamic step is shortened (:meth:`bed_time_step`) to
+
+    .. math:: \Delta t_{bed} = \max\left(s_b \frac{f}{M \dot r_1},\; c_b\, \Delta t_{CFL}\right),
+              \qquad \dot r_1 = r_1 / \Delta t \text{ of the previous step},
+
+    (:data:`BED_STEP_SAFETY` s_b, :data:`BED_STEP_FLOOR` c_b), so that
+    nearly every step keeps the full factor M: every hydrodynamic second then
+    stands for M seconds of bed time, and the flow is sampled evenly in time.
+    (Reducing the factor in the most erosive steps alone would give them
+    less bed time than the calmer ones and bias the yield low, by about the
+    fraction of steps reduced; ``benchmarks/README.md``, morphological
+    acceleration.) ``record["short_steps"]`` counts the steps the bed
+    shortened, ``record["limited_steps"]`` those whose factor was still
+    reduced. With M = 1
     the bed's grain volume change plus the suspended and removed volumes is
     the added volume, to round-off; ``bed`` is the sum of :math:`M_s \Delta V`.
 
@@ -383,7 +405,8 @@ class SuspendedSediment:
         self.node_eroded = np.zeros(n_nodes)
         self.node_deposited = np.zeros(n_nodes)
         self.budget = dict.fromkeys(("added", "eroded", "deposited", "removed", "bed"), 0.0)
-        self.record = {"time": 0.0, "steps": 0, "limited_steps": 0, "steps_over_guard": 0, "largest_ratio": 0.0}
+        self.record = {"time": 0.0, "steps": 0, "limited_steps": 0, "short_steps": 0, "steps_over_guard": 0,
+                       "largest_ratio": 0.0, "bed_rate": 0.0}
         self.worst_step_ratio = 0.0  # largest |dz per step| / depth seen since last reset
         self._depth_at_node = np.zeros(n_nodes)
 
@@ -446,6 +469,7 @@ class SuspendedSediment:
         ero_n = share(fp, ero, n_nodes) if scale is None else share_limited(fp, ero, scale, n_nodes)
         dep_n = share(fp, dep, n_nodes)
         self._depth_at_node = node_mean(fp, depth, n_nodes)
+        short = dt >= self.bed_time_step()  # the bed set this step's length
         factor, ratio = self._step_factor(dep_n - ero_n)
         self.node_eroded += factor * ero_n
         self.node_deposited += factor * dep_n
@@ -456,6 +480,8 @@ class SuspendedSediment:
         rec["time"] += factor * dt
         rec["steps"] += 1
         rec["limited_steps"] += int(factor < p.morphological_factor)
+        rec["short_steps"] += int(short)
+        rec["bed_rate"] = ratio / (factor * dt)  # r_1 per second at factor 1 [1/s]
         rec["steps_over_guard"] += int(ratio > self.guard_fraction)
         rec["largest_ratio"] = max(rec["largest_ratio"], ratio)
         self.worst_step_ratio = max(self.worst_step_ratio, ratio)
@@ -470,6 +496,16 @@ class SuspendedSediment:
         total = float(dep.sum())
         self.budget["deposited"] += total
         self.budget["bed"] += total
+
+    def bed_time_step(self, cfl_step=0.0):
+        """The longest hydrodynamic step [s] that keeps the next step's bed
+        change within ``bed_change_fraction`` at the full factor, from the last
+        step's rate, but not below :data:`BED_STEP_FLOOR` x ``cfl_step`` [s]
+        (inf without a fraction or before any bed change)."""
+        f, rate = self.params.bed_change_fraction, self.record["bed_rate"]
+        if f is None or not rate > 0.0:
+            return np.inf
+        return max(BED_STEP_SAFETY * f / (self.params.morphological_factor * rate), BED_STEP_FLOOR * cfl_step)
 
     def idle(self, dt):
         """``dt`` [s] without water: bed time passes at the full factor."""
