@@ -12,10 +12,12 @@ components.
 import contextlib
 
 import numpy as np
+import xarray as xr
 
 from landlab_sph.errors import SPHStepError
 
-__all__ = ["FIELDS", "WATER_OUTPUTS", "info", "units", "doc", "grid_kept_on_failure", "step_kept_on_failure"]
+__all__ = ["FIELDS", "WATER_OUTPUTS", "info", "units", "doc", "grid_kept_on_failure", "step_kept_on_failure",
+           "particle_dataset"]
 
 FIELDS = {
     "topographic__elevation": ("m", "Land surface topographic elevation"),
@@ -102,3 +104,25 @@ def step_kept_on_failure(component, restore):
         if isinstance(err, SPHStepError) or not isinstance(err, Exception):
             raise
         raise SPHStepError(f"{component._name}: step failed ({type(err).__name__}: {err}); state restored") from err
+
+
+def particle_dataset(variables, ids, attrs=None):
+    """The particles as an :class:`xarray.Dataset` over dimension ``particle``, as both
+    components' ``particles`` show them.
+
+    Parameters
+    ----------
+    variables : dict
+        Name -> ``(values, units)`` or ``(values, units, long_name)`` of each variable (copied).
+    ids : array of int
+        The stable particle ids, the coordinate ``id`` (copied).
+    attrs : dict, optional
+        The Dataset's attributes.
+    """
+
+    def var(values, units, long_name=None):
+        meta = {"units": units} if long_name is None else {"units": units, "long_name": long_name}
+        return ("particle", np.array(values), meta)
+
+    return xr.Dataset({name: var(*v) for name, v in variables.items()},
+                      coords={"id": ("particle", np.array(ids), {"long_name": "stable particle id"})}, attrs=attrs)

@@ -16,9 +16,13 @@ import numpy as np
 import xarray as xr
 from landlab import Component, RasterModelGrid
 
+from landlab_sph.components._budgets import sediment_budget, water_budget
 from landlab_sph.components._checkpoint import Checkpointed
 from landlab_sph.components import _checks as checks
-from landlab_sph.components._fields import grid_kept_on_failure, info, step_kept_on_failure
+from landlab_sph.components._docs import (
+    ADD_PARTICLES, SEDIMENT_BUDGET, WATER_BUDGET, documented,
+)
+from landlab_sph.components._fields import grid_kept_on_failure, info, particle_dataset, step_kept_on_failure
 from landlab_sph.components._runoff import GridRunoff, stack_volume
 from landlab_sph.components._sediment_3d import BedExchange3D, sediment_keywords
 from landlab_sph.engine.particles import ParticleStore
@@ -325,34 +329,13 @@ class WaterSedimentSPH3D(Checkpointed, Component):
         self._c0 = None if c0 is None else float(c0)
         self._b = None if c0 is None else tait_coefficient(self._c0, self._rho0)
 
+    @documented(
+        ADD_PARTICLES, what=" of volume s^3 at (x, y, z) [m]",
+        positions="x, y, z : array_like\n    Positions [m]; each over a core (open) cell and above the bed.",
+        velocity="u, v, w", switch="", bad="", below=" or at or below the bed",
+        notes="\nThe initial density is hydrostatic for the new water above each\nparticle in its column of width s.\n",
+    )
     def add_particles(self, x, y, z, u=None, v=None, w=None, concentration=None):
-        """Add water particles of volume s^3 at (x, y, z) [m].
-
-        Parameters
-        ----------
-        x, y, z : array_like
-            Positions [m]; each over a core (open) cell and above the bed.
-        u, v, w : array_like or float, optional
-            Velocity components [m/s] (default 0).
-        concentration : array_like or float, optional
-            Sediment volume fraction C [-], in [0, 1 - porosity] (default 0).
-
-        Returns
-        -------
-        ndarray of int
-            The ids of the new particles.
-
-        Raises
-        ------
-        ValueError
-            Naming the argument (:func:`landlab_sph.components._checks.check_particles`):
-            non-numbers, 2-D arrays, lengths unlike x's, non-finite values,
-            concentrations out of range, positions outside the open cells or
-            at or below the bed. Nothing is added then.
-
-        The initial density is hydrostatic for the new water above each
-        particle in its column of width s.
-        """
         p = checks.check_particles(
             self._status, self._bed.geometry, x=x, y=y, z=z, bed=self._bed.elevation,
             concentration=concentration, c_max=1.0 - self._bed_exchange.porosity, u=u, v=v, w=w,
@@ -547,15 +530,7 @@ class WaterSedimentSPH3D(Checkpointed, Component):
     def _write_water_fields(self):
         at = self._grid.at_node
         st = self._store
-        n_nodes = self._grid.number_of_nodes
-        if len(st):
-            node = self._bed.node_of(self._store["pos"], self._store["vel"])
-            volume = np.bincount(node, minlength=n_nodes) * self._vref
-            qx = np.bincount(node, st["vel"][:, 0], minlength=n_nodes) * self._vref
-            qy = np.bincount(node, st["vel"][:, 1], minlength=n_nodes) * self._vref
-        else:
-            volume = qx = qy = np.zeros(n_nodes)
-        speed = np.hypot(qx, qy) / np.where(volume > 0.0, volume, 1.0)
+        volume, speed = self._bed.columns(st["pos"], st["vel"], self._vref)
         at["surface_water__depth"][:] = volume / self._cell_area
         at["surface_water__velocity"][:] = speed
         at["surface_water__discharge"][:] = volume / self._cell_area * speed * 0.5 * (self._dx + self._dy)
@@ -631,69 +606,28 @@ class WaterSedimentSPH3D(Checkpointed, Component):
         order = np.argsort(st.ids, kind="stable")
         pos, vel, rho = st["pos"][order], st["vel"][order], st["rho"][order]
         p = tait_pressure(rho, self._rho0, self._b) if len(st) else np.zeros(0)
-        var = {
+        return particle_dataset({
             "x": (pos[:, 0], "m"), "y": (pos[:, 1], "m"), "z": (pos[:, 2], "m"),
             "u": (vel[:, 0], "m/s"), "v": (vel[:, 1], "m/s"), "w": (vel[:, 2], "m/s"),
             "density": (rho, "kg/m**3"), "pressure": (p, "Pa"),
             "concentration": (st["sed"][order] / self._vref, "1"),
             "mass": (np.full(len(st), self._mass), "kg"),
-        }
-        return xr.Dataset(
-            {k: ("particle", v, {"units": u}) for k, (v, u) in var.items()},
-            coords={"id": ("particle", st.ids[order].copy(), {"long_name": "stable particle id"})},
-        )
+        }, st.ids[order])
 
     @property
+    @documented(WATER_BUDGET, density=" at the reference density", escaped=" or out of the grid",
+                losses=" (0: the 3D model loses no standing water)",
+                grid=" (0 here: this model's ``surface_water__depth`` is an output only; its particles have "
+                     "fixed volumes, so that it cannot give up a fraction of a node's water)")
     def water_budget(self):
-        """Water volumes [m^3] at the reference density: ``added`` (particles
-        added or seeded, plus ``runoff`` into the node stores), ``removed``
-        (``at_outlets``: particles that left at outlets or out of the grid, and
-        runoff that fell on outlets; ``infiltrated`` and ``evaporated`` are 0:
-        the 3D model loses no standing water), ``stored`` (``in_particles``
-        plus ``in_node_stores``, the runoff not yet born) and ``residual =
-        added - removed - stored`` (round-off); the keys of
-        ``ShallowWaterSPH.water_budget`` (``given_by_grid`` and
-        ``taken_by_grid`` are 0: this model's ``surface_water__depth`` is an
-        output only; its particles have fixed volumes, so that it cannot give
-        up a fraction of a node's water)."""
         src = self._runoff.source
-        in_particles = len(self._store) * self._vref
-        in_stores = src.stored
-        added = self._water["added"] + src.added
-        removed = self._water["outflow"] + src.passed
-        stored = in_particles + in_stores
-        return {
-            "added": added,
-            "removed": removed,
-            "stored": stored,
-            "residual": added - removed - stored,
-            "runoff": src.added,
-            "at_outlets": removed,
-            "infiltrated": 0.0,
-            "evaporated": 0.0,
-            "in_particles": in_particles,
-            "in_node_stores": in_stores,
-            "given_by_grid": 0.0,
-            "taken_by_grid": 0.0,
-        }
+        return water_budget(with_particles=self._water["added"], runoff=src.added, given_by_grid=0.0,
+                            at_outlets=self._water["outflow"] + src.passed, infiltrated=0.0, evaporated=0.0,
+                            taken_by_grid=0.0, in_particles=len(self._store) * self._vref, in_node_stores=src.stored)
 
     @property
+    @documented(SEDIMENT_BUDGET, bed="")
     def sediment_budget(self):
-        """Sediment (grain) volumes [m^3]: ``added`` (with particles, plus
-        ``eroded`` from the bed), ``removed`` (in particles that left, plus
-        ``deposited`` on the bed), ``stored`` (``suspended`` in particles) and
-        ``residual = added - removed - stored`` (round-off)."""
         b = self._bed_exchange.budget
-        suspended = float(self._store["sed"].sum())
-        added = b["added"] + b["eroded"]
-        removed = b["outflow"] + b["deposited"]
-        return {
-            "added": added,
-            "removed": removed,
-            "stored": suspended,
-            "residual": added - removed - suspended,
-            "eroded": b["eroded"],
-            "deposited": b["deposited"],
-            "suspended": suspended,
-        }
-
+        return sediment_budget(with_particles=b["added"], eroded=b["eroded"], at_outlets=b["outflow"],
+                               deposited=b["deposited"], suspended=float(self._store["sed"].sum()))

@@ -87,6 +87,20 @@ class Bed:
         """The node whose cell holds each particle at ``pos`` (n, 3) [m]."""
         return near_bed(pos, vel, self.filled, *self.geometry, 0.0)[2]
 
+    def columns(self, pos, vel, volume):
+        """Water volume [m^3] over each node's cell, and the speed [m/s] of its
+        volume-averaged horizontal velocity (0 where it is dry), of particles
+        at ``pos`` (n, 3) [m] with velocities ``vel`` (n, 3) [m/s] and of volume ``volume`` [m^3] each."""
+        n_nodes = self.kind.size
+        if pos.shape[0]:
+            node = self.node_of(pos, vel)
+            water = np.bincount(node, minlength=n_nodes) * volume
+            qx = np.bincount(node, vel[:, 0], minlength=n_nodes) * volume
+            qy = np.bincount(node, vel[:, 1], minlength=n_nodes) * volume
+        else:
+            water = qx = qy = np.zeros(n_nodes)
+        return water, np.hypot(qx, qy) / np.where(water > 0.0, water, 1.0)
+
     def drift(self, pos, vel, dt):
         """Move the particles by ``vel dt`` in place, held out of the bed and the walls
         (:func:`~landlab_sph.wcsph.wcsph3d_boundary.drift_guarded`); returns its flags."""
