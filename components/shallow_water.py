@@ -12,9 +12,11 @@ import numpy as np
 import xarray as xr
 from landlab import Component, RasterModelGrid
 
+from landlab_sph.components._budgets import sediment_budget, water_budget
 from landlab_sph.components._checkpoint import Checkpointed
 from landlab_sph.components import _checks as checks
-from landlab_sph.components._fields import grid_kept_on_failure, info, step_kept_on_failure
+from landlab_sph.components._docs import ADD_PARTICLES, SEDIMENT_BUDGET, WATER_BUDGET, documented
+from landlab_sph.components._fields import grid_kept_on_failure, info, particle_dataset, step_kept_on_failure
 from landlab_sph.components._losses import SharedDepth, StandingWaterLosses
 from landlab_sph.components._runoff import GridRunoff
 from landlab_sph.components._surface_sediment import SurfaceSedimentExchange, sediment_keywords
@@ -457,34 +459,14 @@ class ShallowWaterSPH(Checkpointed, Component):
         self.add_particles(px[keep], py[keep], d[keep] * s * s)
 
     # ------------------------------------------------------------ public API
+    @documented(
+        ADD_PARTICLES, what="",
+        positions="x, y : array_like\n    Positions [m]; must be inside open (not wall, not outlet) cells.\n"
+                  "volume : array_like or float\n    Water volume of each particle [m^3], > 0.",
+        velocity="u, v", switch="; a positive one switches the sediment model on", bad="volumes <= 0, ", below="",
+        notes="",
+    )
     def add_particles(self, x, y, volume, u=None, v=None, concentration=None):
-        """Add water particles.
-
-        Parameters
-        ----------
-        x, y : array_like
-            Positions [m]; must be inside open (not wall, not outlet) cells.
-        volume : array_like or float
-            Water volume of each particle [m^3], > 0.
-        u, v : array_like or float, optional
-            Horizontal velocity components [m/s] (default 0).
-        concentration : array_like or float, optional
-            Sediment volume concentration C [-] in [0, 1 - porosity] (default
-            0); a positive one switches the sediment model on.
-
-        Returns
-        -------
-        ndarray of int
-            The ids of the new particles.
-
-        Raises
-        ------
-        ValueError
-            Naming the argument (:func:`landlab_sph.components._checks.check_particles`):
-            non-numbers, 2-D arrays, lengths unlike x's, non-finite values,
-            volumes <= 0, concentrations out of range, positions outside the
-            open cells. Nothing is added then.
-        """
         p = checks.check_particles(
             self._node_kind, (self._x0, self._y0, self._dx, self._dy), x=x, y=y, volume=volume,
             concentration=concentration, c_max=self._sediment.params.c_max, u=u, v=v,
@@ -509,40 +491,15 @@ class ShallowWaterSPH(Checkpointed, Component):
         return len(self._store)
 
     @property
+    @documented(WATER_BUDGET, density="", escaped="", losses="",
+                grid=" (:class:`~landlab_sph.components._losses.SharedDepth`)")
     def water_budget(self):
-        """Water volumes [m^3]: ``added`` (runoff plus particles added or seeded
-        plus ``given_by_grid``), ``removed`` (``at_outlets``, by particles or by
-        runoff that fell on an outlet node, plus ``infiltrated``,
-        ``evaporated`` and ``taken_by_grid``), ``stored`` (in particles and
-        node stores) and ``residual = added - removed - stored``; the splits:
-        ``runoff`` (runoff added), ``at_outlets``, ``infiltrated``,
-        ``evaporated``, ``in_particles``, ``in_node_stores``, and
-        ``given_by_grid`` / ``taken_by_grid``, the water that other components
-        added to or took from ``surface_water__depth`` between steps
-        (:class:`~landlab_sph.components._losses.SharedDepth`)."""
         src = self._runoff.source
-        in_particles = float(np.sum(self._store["volume"]))
-        in_stores = src.stored
-        losses = self._losses
-        shared = self._shared
-        added = self._added + src.added + shared.given
-        at_outlets = self._removed + src.passed
-        removed = at_outlets + losses.infiltrated + losses.evaporated + shared.taken
-        stored = in_particles + in_stores
-        return {
-            "added": added,
-            "removed": removed,
-            "stored": stored,
-            "residual": added - removed - stored,
-            "runoff": src.added,
-            "at_outlets": at_outlets,
-            "infiltrated": losses.infiltrated,
-            "evaporated": losses.evaporated,
-            "in_particles": in_particles,
-            "in_node_stores": in_stores,
-            "given_by_grid": shared.given,
-            "taken_by_grid": shared.taken,
-        }
+        losses, shared = self._losses, self._shared
+        return water_budget(with_particles=self._added, runoff=src.added, given_by_grid=shared.given,
+                            at_outlets=self._removed + src.passed, infiltrated=losses.infiltrated,
+                            evaporated=losses.evaporated, taken_by_grid=shared.taken,
+                            in_particles=float(np.sum(self._store["volume"])), in_node_stores=src.stored)
 
     @property
     def runoff(self):
@@ -587,26 +544,18 @@ class ShallowWaterSPH(Checkpointed, Component):
         """The particles as an :class:`xarray.Dataset` over dimension ``particle``."""
         st = self._store
         self._ensure_forces()
-
-        def var(a, units, doc):
-            return ("particle", np.array(a), {"units": units, "long_name": doc})
-
-        return xr.Dataset(
-            {
-                "x": var(st["x"], "m", "x coordinate"),
-                "y": var(st["y"], "m", "y coordinate"),
-                "z": var(st["b"], "m", "bed elevation under the particle"),
-                "u": var(st["vx"], "m/s", "x component of the horizontal velocity"),
-                "v": var(st["vy"], "m/s", "y component of the horizontal velocity"),
-                "volume": var(st["volume"], "m**3", "water volume"),
-                "depth": var(st["depth"], "m", "vertical water depth (SPH sum)"),
-                "smoothing_length": var(st["h"], "m", "smoothing length h"),
-                "concentration": var(st["sediment"] / st["volume"], "1", "sediment volume concentration C"),
-                "from_split": var(st["from_split"].astype(bool), "1", "born from a particle split"),
-            },
-            coords={"id": ("particle", st.ids.copy(), {"long_name": "stable particle id"})},
-            attrs={"time": self._time, "time_units": "s"},
-        )
+        return particle_dataset({
+            "x": (st["x"], "m", "x coordinate"),
+            "y": (st["y"], "m", "y coordinate"),
+            "z": (st["b"], "m", "bed elevation under the particle"),
+            "u": (st["vx"], "m/s", "x component of the horizontal velocity"),
+            "v": (st["vy"], "m/s", "y component of the horizontal velocity"),
+            "volume": (st["volume"], "m**3", "water volume"),
+            "depth": (st["depth"], "m", "vertical water depth (SPH sum)"),
+            "smoothing_length": (st["h"], "m", "smoothing length h"),
+            "concentration": (st["sediment"] / st["volume"], "1", "sediment volume concentration C"),
+            "from_split": (st["from_split"].astype(bool), "1", "born from a particle split"),
+        }, st.ids, attrs={"time": self._time, "time_units": "s"})
 
     @property
     def refinement_log(self):
@@ -615,30 +564,17 @@ class ShallowWaterSPH(Checkpointed, Component):
         return dict(self._refinement_log)
 
     @property
+    @documented(SEDIMENT_BUDGET, bed="""
+The volumes are the hydrodynamic ones; ``bed`` is the grain volume the bed
+gained, morphologically scaled (``morphological_factor * (deposited -
+eroded)`` with a fixed factor; the sum over steps of each step's factor
+times its exchange with ``bed_change_fraction``): the bed's elevation change
+times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
     def sediment_budget(self):
-        """Sediment (grain) volumes [m^3]: ``added`` (with particles, plus
-        ``eroded`` from the bed), ``removed`` (at outlets, plus ``deposited``
-        on the bed), ``stored`` (``suspended`` in particles) and ``residual =
-        added - removed - stored`` (round-off): the hydrodynamic volumes.
-        ``bed`` is the grain volume the bed gained, morphologically scaled
-        (``morphological_factor * (deposited - eroded)`` with a fixed factor;
-        the sum over steps of each step's factor times its exchange with
-        ``bed_change_fraction``): the bed's elevation change times (1 -
-        porosity) times the cell area, summed over nodes, to round-off."""
         b = self._sediment.budget
-        suspended = float(np.sum(self._store["sediment"]))
-        added = b["added"] + b["eroded"]
-        removed = b["removed"] + b["deposited"]
-        return {
-            "added": added,
-            "removed": removed,
-            "stored": suspended,
-            "residual": added - removed - suspended,
-            "eroded": b["eroded"],
-            "deposited": b["deposited"],
-            "suspended": suspended,
-            "bed": b["bed"],
-        }
+        return sediment_budget(with_particles=b["added"], eroded=b["eroded"], at_outlets=b["removed"],
+                               deposited=b["deposited"], suspended=float(np.sum(self._store["sediment"])),
+                               bed=b["bed"])
 
     @property
     def morphology(self):
