@@ -22,20 +22,14 @@ from landlab_sph.components._runoff import GridRunoff
 from landlab_sph.components._surface_sediment import SurfaceSedimentExchange, sediment_keywords
 from landlab_sph.engine.kernels import KERNEL_CODES, kernel_code
 from landlab_sph.engine.particles import ParticleStore
-from landlab_sph.surface.swe import (
-    accelerations,
-    apply_friction,
-    energy,
-    stable_time_step,
-    tangential_accelerations,
-)
-from landlab_sph.surface.forces import GEOMETRY, SurfaceForces
+from landlab_sph.surface.swe import accelerations, energy, stable_time_step
+from landlab_sph.surface.forces import SurfaceForces
 from landlab_sph.surface.gauge import check_segments, outlet_fence
 from landlab_sph.surface.refine import Refinement, refine_store
-from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_onto_bed
-from landlab_sph.surface.terrain import bicubic_coefficients, curvature_at, curvature_bound, fill_solid, sample_bed
+from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_within_walls, half_kick
+from landlab_sph.surface.terrain import bicubic_coefficients, curvature_at, curvature_bound, fill_solid
 from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes, nearest_nodes
-from landlab_sph.surface.walls import keep_out_of_walls, node_kinds_at, wall_clearance
+from landlab_sph.surface.walls import node_kinds_at, wall_clearance
 
 _PARTICLE_FIELDS = {
     "x": np.float64,
@@ -772,16 +766,6 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         return self._mannings.at_particles(st["x"], st["y"], (self._x0, self._y0, self._dx, self._dy, *self._shape),
                                            self._n_node)
 
-    def _friction(self, dt):
-        st = self._store
-        apply_friction(st["vx"], st["vy"], st["depth"], st["bx"], st["by"], self._n_manning, self._g, dt)
-
-    def _tangential(self):
-        st = self._store
-        return tangential_accelerations(
-            st["fx"], st["fy"], st["depth"], st["bx"], st["by"], st["bxx"], st["bxy"], st["byy"], self._g
-        )
-
     def _step(self, dt):
         """One RATTLE sub-step ``dt`` [s] on the bed (:mod:`landlab_sph.surface.motion`).
 
@@ -789,28 +773,8 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         by the forces (particles left at outlets, the bed moved).
         """
         st = self._store
-        # kick: v' = v(n) + dt/2 a_t(x(n)), tangent at x(n); then friction
-        ax, ay = self._tangential()
-        st["vx"] = st["vx"] + 0.5 * dt * ax
-        st["vy"] = st["vy"] + 0.5 * dt * ay
-        self._friction(0.5 * dt)
-        # drift onto the bed: x(n+1), the bed there and the half-step velocity
-        # (the chord) in its tangent plane
-        x_old, y_old = st["x"].copy(), st["y"].copy()
-        off_bed = drift_onto_bed(st["x"], st["y"], st["vx"], st["vy"], *(st[name] for name in GEOMETRY),
-                                 self._coef, self._x0, self._y0, self._dx, self._dy, dt)
-        if not (np.all(np.isfinite(st["x"])) and np.all(np.isfinite(st["y"]))):
-            raise FloatingPointError("non-finite particle position")
-        if off_bed:
-            raise FloatingPointError(f"the drift of {off_bed} particle(s) did not end on the bed")
-        # walls: bounced particles are reflected within the bed's tangent plane
-        bounced = np.flatnonzero(keep_out_of_walls(x_old, y_old, st["x"], st["y"], st["vx"], st["vy"],
-                                                   self._node_kind, self._x0, self._y0, self._dx, self._dy,
-                                                   self._coef, dt, self._g))
-        if bounced.size:
-            geom = sample_bed(st["x"][bounced], st["y"][bounced], self._coef, self._x0, self._y0, self._dx, self._dy)
-            for name, a in zip(GEOMETRY, geom):
-                st[name][bounced] = a
+        half_kick(st, self._n_manning, self._g, dt)  # v(n+1/2), tangent at x(n)
+        drift_within_walls(st, self._coef, self._node_kind, self._x0, self._y0, self._dx, self._dy, dt, self._g)
         n_before = len(st)
         self._remove_at_outlets()
         moved = self._sediment.bed_due
@@ -818,11 +782,7 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
             self._move_bed()
         # forces at the new positions (viscosity with the half-step velocity)
         self._compute_forces(sample=moved)
-        # kick: v(n+1) = v(n+1/2) + dt/2 a_t(x(n+1)), then friction
-        ax, ay = self._tangential()
-        st["vx"] = st["vx"] + 0.5 * dt * ax
-        st["vy"] = st["vy"] + 0.5 * dt * ay
-        self._friction(0.5 * dt)
+        half_kick(st, self._n_manning, self._g, dt)  # v(n+1), tangent at x(n+1)
         if not (np.all(np.isfinite(st["vx"])) and np.all(np.isfinite(st["vy"]))):
             raise FloatingPointError("non-finite particle velocity")
         self._sediment.substep(st, *self._forces.pairs, self._n_manning, self._g, self._kind, dt)

@@ -38,7 +38,10 @@ plane it is exact for a constant force.
 import numpy as np
 
 from landlab_sph.engine._numba import jit, pjit, prange
-from landlab_sph.surface.terrain import _patch_at, _patch_geometry
+from landlab_sph.surface.forces import GEOMETRY
+from landlab_sph.surface.swe import apply_friction, tangential_accelerations
+from landlab_sph.surface.terrain import _patch_at, _patch_geometry, sample_bed
+from landlab_sph.surface.walls import keep_out_of_walls
 
 __all__ = ["drift_onto_bed", "onto_tangent_plane", "EnergyGuard", "ENERGY_GUARD"]
 
@@ -195,3 +198,46 @@ class EnergyGuard:
                 f"and hydrostatic energy, {self.scale:.6g} m^5/s^2) in sub-steps with no source of energy, "
                 f"more than the guard's {self.fraction:g}: the integration is unstable"
             )
+
+
+def half_kick(store, n_manning, g, dt):
+    r"""Steps 1 and 4 of the sub-step ``dt`` [s], in place on a particle store:
+    :math:`v \leftarrow v + \tfrac{\Delta t}{2} P F` with the store's forces and
+    bed (:func:`landlab_sph.surface.swe.tangential_accelerations`), then Manning
+    friction of roughness ``n_manning`` [s/m^(1/3)] over :math:`\Delta t / 2`,
+    implicit (:func:`landlab_sph.surface.swe.apply_friction`); ``g`` [m/s^2]."""
+    st = store
+    ax, ay = tangential_accelerations(st["fx"], st["fy"], st["depth"], st["bx"], st["by"], st["bxx"], st["bxy"],
+                                      st["byy"], g)
+    st["vx"] = st["vx"] + 0.5 * dt * ax
+    st["vy"] = st["vy"] + 0.5 * dt * ay
+    apply_friction(st["vx"], st["vy"], st["depth"], st["bx"], st["by"], n_manning, g, 0.5 * dt)
+
+
+def drift_within_walls(store, coef, node_kind, x0, y0, dx, dy, dt, g):
+    """Step 2 of the sub-step ``dt`` [s], in place on a particle store: the drift
+    onto the bed of bicubic coefficients ``coef`` (:func:`drift_onto_bed`), then
+    the particles that crossed into a wall reflected within the bed's tangent
+    plane (:func:`landlab_sph.surface.walls.keep_out_of_walls`, ``node_kind`` on
+    the raster of lower-left node ``x0, y0`` [m] and spacing ``dx, dy`` [m]),
+    and the bed sampled again under them.
+
+    Raises
+    ------
+    FloatingPointError
+        If a position is not finite or a drift did not end on the bed.
+    """
+    st = store
+    x_old, y_old = st["x"].copy(), st["y"].copy()
+    off_bed = drift_onto_bed(st["x"], st["y"], st["vx"], st["vy"], *(st[name] for name in GEOMETRY),
+                             coef, x0, y0, dx, dy, dt)
+    if not (np.all(np.isfinite(st["x"])) and np.all(np.isfinite(st["y"]))):
+        raise FloatingPointError("non-finite particle position")
+    if off_bed:
+        raise FloatingPointError(f"the drift of {off_bed} particle(s) did not end on the bed")
+    bounced = np.flatnonzero(keep_out_of_walls(x_old, y_old, st["x"], st["y"], st["vx"], st["vy"],
+                                               node_kind, x0, y0, dx, dy, coef, dt, g))
+    if bounced.size:
+        geom = sample_bed(st["x"][bounced], st["y"][bounced], coef, x0, y0, dx, dy)
+        for name, a in zip(GEOMETRY, geom):
+            st[name][bounced] = a
