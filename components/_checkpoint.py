@@ -257,10 +257,11 @@ def _shallow_water_parts(sph):
                "forces_valid": sph._forces.valid, "losses": sph._losses.get_state(),
                "shared_depth": {k: v for k, v in sph._shared.get_state().items() if k != "written"},
                "refinement_log": sph._refinement_log}
-    arrays = {"bed_read": sph._z_read.copy(), "hydrograph_time": np.array(sph._hydrograph[0], dtype=float),
-              "hydrograph_discharge": np.array(sph._hydrograph[1], dtype=float),
-              "hydrograph_removal": np.array(sph._hydrograph[2], dtype=float),
-              "gauge_discharge": np.array(sph._hydrograph[3], dtype=float),
+    series = sph._record.series
+    arrays = {"bed_read": sph._z_read.copy(), "hydrograph_time": np.array(series[0], dtype=float),
+              "hydrograph_discharge": np.array(series[1], dtype=float),
+              "hydrograph_removal": np.array(series[2], dtype=float),
+              "gauge_discharge": np.array(series[3], dtype=float),
               "depth_written": sph._shared.written}
     arrays.update({f"sediment__{key}": np.asarray(value) for key, value in sph._sediment.get_state().items()})
     return scalars, arrays
@@ -277,8 +278,8 @@ def _restore_shallow_water(sph, store, scalars, arrays, path):
     sph._shared.set_state({**scalars["shared_depth"], "written": arrays["depth_written"]})
     sph._refinement_log = {k: int(v) for k, v in scalars["refinement_log"].items()}
     sph._z_read = np.array(arrays["bed_read"], dtype=float)  # a changed bed is re-read at the next step
-    sph._hydrograph = tuple(arrays[key].tolist() for key in ("hydrograph_time", "hydrograph_discharge",
-                                                              "hydrograph_removal", "gauge_discharge"))
+    sph._record.series = tuple(arrays[key].tolist() for key in ("hydrograph_time", "hydrograph_discharge",
+                                                                 "hydrograph_removal", "gauge_discharge"))
     # the store holds the forces of its positions; the next sub-step recomputes the rest
     sph._forces.valid = bool(scalars["forces_valid"])
     sph._forces.sorted = None

@@ -6,10 +6,8 @@ pair lists in :mod:`landlab_sph.surface.forces`, the bed interpolant in
 module holds the state and lists the passes of one step.
 """
 
-import math
 
 import numpy as np
-import xarray as xr
 from landlab import Component, RasterModelGrid
 
 from landlab_sph.components._budgets import sediment_budget, water_budget
@@ -25,6 +23,7 @@ from landlab_sph.engine.particles import ParticleStore
 from landlab_sph.surface.swe import accelerations, energy, stable_time_step
 from landlab_sph.surface.forces import SurfaceForces
 from landlab_sph.surface.gauge import check_segments, outlet_fence
+from landlab_sph.surface.hydrograph import GaugeRecord
 from landlab_sph.surface.refine import Refinement, refine_store
 from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_within_walls, half_kick
 from landlab_sph.surface.terrain import bicubic_coefficients, curvature_at, curvature_bound, fill_solid
@@ -401,10 +400,8 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy, wall_clearance(self._node_kind))
             self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
             self._read_bed()
-            self._fence = outlet_fence(self._node_kind, self._x0, self._y0, self._dx, self._dy)
-            self._gauge_lines = gauge_lines
-            self._segments = np.vstack([self._gauge_lines, self._fence.segments])
-            self._zone_runoff = 0.0
+            self._record = GaugeRecord(gauge_lines, outlet_fence(self._node_kind, self._x0, self._y0, self._dx,
+                                                                 self._dy))
 
             self._store = ParticleStore(_PARTICLE_FIELDS)
             self._time = 0.0
@@ -419,7 +416,6 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._runoff = GridRunoff(grid, self._node_kind, threshold, volume, seed)
             self._losses = StandingWaterLosses(grid, infiltration_rate, evaporation_rate)
             self._shared = SharedDepth(grid, self._node_kind.ravel() == OPEN)
-            self._hydrograph = ([], [], [], [])  # time, discharge, counted removal, user gauges
             self.initialize_output_fields()  # an existing surface_water__depth (the initial depth) stays
             restoring = getattr(self, "_restoring", False)  # from_state brings its own particles
             if initial_depth is not None and np.any(initial_depth > 0.0) and not restoring:
@@ -508,26 +504,18 @@ class ShallowWaterSPH(Checkpointed, Component):
         plus the runoff that reaches the cells behind them or an outlet node;
         ``removal`` [m^3/s], the water counted out at the outlets over the step
         (what ``water_budget["removed"]`` adds up), divided by its length."""
-        time, discharge, removal, _ = self._hydrograph
-        return {"time": np.array(time), "discharge": np.array(discharge), "removal": np.array(removal)}
+        return self._record.hydrograph()
 
     @property
     def gauges(self):
         """The ``gauges`` discharges as an :class:`xarray.Dataset`: ``discharge``
         (time, gauge) [m^3/s], the mean over each :meth:`run_one_step`, with the
         segments' ends ``x0, y0, x1, y1`` [m]."""
-        seg = self._gauge_lines
-        q = np.array(self._hydrograph[3], dtype=float).reshape(-1, seg.shape[0])
-        coords = {"time": ("time", np.array(self._hydrograph[0]), {"units": "s"})}
-        for k, name in enumerate(("x0", "y0", "x1", "y1")):
-            coords[name] = ("gauge", seg[:, k].copy(), {"units": "m"})
-        doc = "discharge through the segment, positive to the right of (x0, y0) -> (x1, y1), mean over the step"
-        return xr.Dataset({"discharge": (("time", "gauge"), q, {"units": "m**3/s", "long_name": doc})},
-                          coords=coords)
+        return self._record.dataset()
 
     def _gauge_discharges(self):
         """Discharge [m^3/s] now through the user's gauges, then the outlets' gauge lines."""
-        segments = self._segments
+        segments = self._record.segments
         if len(self._store) == 0:
             return np.zeros(segments.shape[0])
         self._ensure_forces()
@@ -642,14 +630,12 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         # each call starts from fresh pair lists, so that a run restarted from
         # save_state between calls continues bitwise
         self._forces.lists = None
-        self._zone_runoff = 0.0
+        self._record.start()
         with step_kept_on_failure(self, restore):
             self._share_depth()
             self._births(dt)
             self._lose_standing_water(dt)
             remaining = dt
-            flow = np.zeros(self._segments.shape[0])  # volume through each gauge line [m^3]
-            q = None  # discharges now [m^3/s]
             guard = EnergyGuard(ENERGY_GUARD)
             while remaining > 1e-12 * dt and len(self._store):
                 refined = self._refine()
@@ -659,30 +645,24 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
                 if not guard.started or refined:  # after the births (not a gain), or a split or merge
                     guard.restart(*self.energy())
                 sub = min(stable, remaining)
-                q = self._gauge_discharges() if q is None else q
+                self._record.before_substep(self._gauge_discharges)
                 source = self._step(sub)
                 guard.check(*self.energy(), source=source)
-                q_end = self._gauge_discharges()
-                flow += 0.5 * (q + q_end) * sub
-                q = q_end
+                self._record.after_substep(self._gauge_discharges(), sub)
                 remaining -= sub
             self._sediment.finish(dt, idle=max(remaining, 0.0))
             self._time = start + dt
             self._update_grid_fields()
             self._shared.remember()
-            n_user = self._gauge_lines.shape[0]
-            passed = self.runoff.passed - passed_before
-            self._hydrograph[0].append(self._time)
-            self._hydrograph[1].append((math.fsum(flow[n_user:]) + self._zone_runoff + passed) / dt)
-            self._hydrograph[2].append((self._removed + self.runoff.passed - out_before) / dt)
-            self._hydrograph[3].extend((flow[:n_user] / dt).tolist())
+            self._record.finish(self._time, dt, self.runoff.passed - passed_before,
+                                self._removed + self.runoff.passed - out_before)
 
     def _kept(self):
         """A function that puts the state of now back: particles, clock, budgets, bed, sediment, runoff,
         losses, hydrograph and refinement log (the forces stay those of the positions; the lists are rebuilt)."""
         saved = (self._store.copy(), self._time, self._removed, self._z_read.copy(), self._coef, self._kappa)
         forces_valid = self._forces.valid  # the store's forces are those of its positions: kept on a failure
-        n_hydrograph = len(self._hydrograph[0])
+        n_hydrograph = len(self._record)
         sed_saved = self._sediment.save()
         runoff_saved = self._runoff.get_state()
         losses_saved = self._losses.get_state()
@@ -696,8 +676,7 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
             self._losses.set_state(losses_saved)
             self._shared.set_state(shared_saved)
             self._time, self._removed, self._z_read, self._coef, self._kappa = saved[1:]
-            for series, per_step in zip(self._hydrograph, (1, 1, 1, self._gauge_lines.shape[0])):
-                del series[n_hydrograph * per_step:]
+            self._record.trim(n_hydrograph)
             self._refinement_log = log_saved
             self._forces.valid = forces_valid  # no new force pass, which would re-sort the particles
             self._forces.lists = None
@@ -710,9 +689,8 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         at rest, at uniform random points of their node's cell."""
         nodes, volumes = self._runoff.step(dt)
         if "water__unit_flux_in" in self._grid.at_node:  # runoff reaching the cells behind the outlet gauge
-            into_zone = self._fence.zone.ravel()[self.runoff.target] & (self._node_kind.ravel() != WALL)
-            rate = self._grid.at_node["water__unit_flux_in"]
-            self._zone_runoff = float(np.sum(rate[into_zone])) * self._dx * self._dy * dt
+            self._record.runoff_into_zone(self._grid.at_node["water__unit_flux_in"], self.runoff.target,
+                                          self._node_kind, self._dx, self._dy, dt)
         if nodes.size:
             ox, oy = self.runoff.jitter(nodes, self._dx, self._dy)
             x = self._grid.x_of_node[nodes] + ox

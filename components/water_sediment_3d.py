@@ -13,7 +13,6 @@ import math
 import warnings
 
 import numpy as np
-import xarray as xr
 from landlab import Component, RasterModelGrid
 
 from landlab_sph.components._budgets import sediment_budget, water_budget

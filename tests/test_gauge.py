@@ -232,7 +232,7 @@ def zone_water(sph, grid):
     p = sph.particles
     col = np.floor((p["x"].values - grid.x_of_node[0]) / grid.dx + 0.5).astype(int)
     row = np.floor((p["y"].values - grid.y_of_node[0]) / grid.dy + 0.5).astype(int)
-    zone = sph._fence.zone
+    zone = sph._record.fence.zone
     return math.fsum(p["volume"].values[zone[row, col]]) + math.fsum(sph.runoff.store_at_node[zone.ravel()])
 
 
@@ -250,7 +250,7 @@ def run_draining_channel():
     depth[grid.core_nodes] = np.where(grid.x_of_node[grid.core_nodes] < 20.0, 0.2, 0.0)  # dry near the outlet
     line = [(27.5, 0.5), (27.5, 5.5)]
     sph = ShallowWaterSPH(grid, mannings_n=0.03, gauges=[line, line[::-1], [(24.5, 0.5), (24.5, 5.5)]])
-    assert sph._fence.segments.tolist() == [[27.5, 0.5, 27.5, 5.5]]
+    assert sph._record.fence.segments.tolist() == [[27.5, 0.5, 27.5, 5.5]]
     start = zone_water(sph, grid), upstream_water(sph, 24.5)
     for _ in range(40):
         sph.run_one_step(1.0)
@@ -302,3 +302,13 @@ def test_outlet_gauge_of_runoff_in_channel_mode_integrates_to_the_outflow():
     removed = sph.water_budget["removed"]
     crossed = math.fsum(q["discharge"] * 10.0) - zone_water(sph, grid)
     assert crossed == pytest.approx(removed, rel=1e-2)  # measured -0.16 %
+
+
+def test_gauges_without_lines_is_an_empty_table_over_the_steps(closed_box):
+    """With no ``gauges``, :attr:`gauges` has one time per step and no gauge column (it raised before)."""
+    sph = ShallowWaterSPH(closed_box(depth=0.2), mannings_n=0.0)
+    sph.run_one_step(0.5)
+    sph.run_one_step(0.5)
+    g = sph.gauges
+    assert g["discharge"].shape == (2, 0)
+    assert np.array_equal(g["time"], [0.5, 1.0]) and np.array_equal(g["time"], sph.outlet_hydrograph["time"])

@@ -384,19 +384,19 @@ def test_failed_step_leaves_bed_soil_and_budget_as_they_were(monkeypatch):
     before = {name: grid.at_node[name].copy() for name in names}
     budget, sediment = sph.sediment_budget, sph._store["sediment"].copy()
     moved = []
-    move_bed, friction = sph._move_bed, sph._friction
+    move_bed, compute_forces = sph._move_bed, sph._compute_forces
 
     def recording_move():  # a bed change within the step
         moved.append(True)
         move_bed()
 
-    def failing_friction(dt):
-        friction(dt)
+    def failing_forces(sample=True):  # the forces after the bed moved: a non-finite velocity follows
+        compute_forces(sample)
         if any(moved):
             sph._store["vx"][0] = np.nan
 
     monkeypatch.setattr(sph, "_move_bed", recording_move)
-    monkeypatch.setattr(sph, "_friction", failing_friction)
+    monkeypatch.setattr(sph, "_compute_forces", failing_forces)
     with pytest.raises(SPHStepError):
         sph.run_one_step(5.0)
     assert any(moved)  # the bed had moved inside the failed step
