@@ -26,7 +26,9 @@ from landlab_sph.surface.gauge import check_segments, outlet_fence
 from landlab_sph.surface.hydrograph import GaugeRecord
 from landlab_sph.surface.refine import Refinement, refine_store
 from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_within_walls, half_kick
-from landlab_sph.surface.terrain import bicubic_coefficients, curvature_at, curvature_bound, fill_solid
+from landlab_sph.surface.terrain import (
+    bicubic_coefficients, curvature_at, curvature_bound, fill_solid, seeding_lattice,
+)
 from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes, nearest_nodes
 from landlab_sph.surface.walls import node_kinds_at, wall_clearance
 
@@ -81,38 +83,26 @@ class ShallowWaterSPH(Checkpointed, Component):
 
     Sediment (on when ``erosion_coefficient`` > 0 or particles are added with
     a ``concentration``): each particle carries a grain volume, C = grains /
-    water volume; the bed shear of the depth-averaged flow
-    :math:`\tau = \rho g n^2 |V|^2 / d^{1/3}` erodes
-    :math:`J_e = K_e (\tau - \tau_c)^a` from the node under it (or its kernel footprint,
-    ``bed_exchange``),
-    grains settle back at :math:`\beta v_s C` and C diffuses between
-    particles (:mod:`landlab_sph.surface.swe_sediment`). The bed changes by
+    water volume; the bed shear :math:`\tau = \rho g n^2 |V|^2 / d^{1/3}`
+    erodes :math:`J_e = K_e (\tau - \tau_c)^a` from the bed under it, grains
+    settle back at :math:`\beta v_s C` and C diffuses between particles
+    (:mod:`landlab_sph.surface.swe_sediment`). The bed changes by
     ``morphological_factor`` times the net deposit / (1 - porosity) per cell
-    area, within the step (whenever the pending change passes half the guard
-    fraction of the water depth; the flow sees it from the next sub-step)
-    and at its end; with ``soil__depth`` only soil is eroded and
-    ``soil__depth`` changes with the bed. ``sediment_budget`` counts the grain
-    volumes; particles leaving at outlets carry theirs into its ``removed``
-    and into ``sediment__outflux`` [m^3/s] at the outlet node, over the step.
-    With ``bed_change_fraction`` the factor adapts step by step so that no
-    step moves the bed by more than that fraction of the water depth;
-    :attr:`morphology` reports the bed-evolution time represented.
+    area, within the step (when the pending change passes half the guard
+    fraction of the water depth) and at its end; with ``soil__depth`` only
+    soil is eroded (:mod:`landlab_sph.components._surface_sediment`).
+    Particles leaving at outlets carry their grains into ``sediment_budget``'s
+    ``removed`` and into ``sediment__outflux`` [m^3/s] at the outlet node.
 
-    Runoff: when the grid has ``water__unit_flux_in`` (node, m/s; written by
-    the user, e.g. from PrecipitationDistribution's ``rainfall__flux`` by
-    :func:`landlab_sph.job.forcing.rainfall_to_runoff`), each
-    :meth:`run_one_step` adds ``rate * dx * dy * dt`` to a store per node (at the
-    start of the step) and every store that holds a particle volume
-    (``runoff_particle_volume``) gives birth to particles inside its node's cell
-    (a :class:`landlab_sph.engine.runoff.RunoffSource`). With ``channel_area_threshold``
-    (channel mode) runoff on hillslope nodes (drainage area below it, from the
-    grid's ``flow__receiver_node`` and ``drainage_area`` when a FlowAccumulator
-    made them, else from a D8 FlowAccumulator run here on a private copy of
-    the grid, which adds no field to yours) is routed down the flow
-    receivers to the first channel node and born there, so particles exist only
-    in channels. The hillslope routing assumes *zero travel time*: water reaches
-    its channel node in the step in which it falls. ``water_budget`` counts the
-    runoff and the water still in the node stores.
+    Runoff: ``water__unit_flux_in`` [m/s] (written by the user, e.g. from
+    PrecipitationDistribution's ``rainfall__flux`` by
+    :func:`landlab_sph.job.forcing.rainfall_to_runoff`) fills a store per node
+    at the start of each step; a store holding ``runoff_particle_volume``
+    gives birth to a particle in its node's cell, or with
+    ``channel_area_threshold`` at the first channel node down the flow
+    receivers, the hillslope routing taking zero travel time
+    (:mod:`landlab_sph.components._runoff`; a FlowAccumulator run here works on
+    a private copy of the grid, which adds no field to yours).
 
     Sharing the grid: ``surface_water__depth`` is ``inout``, as for
     Landlab's OverlandFlow and SoilInfiltrationGreenAmpt. A decrease that
@@ -123,13 +113,11 @@ class ShallowWaterSPH(Checkpointed, Component):
     ``taken_by_grid`` and ``given_by_grid``
     (:class:`landlab_sph.components._losses.SharedDepth`).
 
-    Gauges: :attr:`outlet_hydrograph` is the discharge through gauge lines one
-    cell inside the outlets, and ``gauges`` adds lines of the user's; each
-    measures the SPH volume flux :math:`\sum_j V_j \mathbf v_j W_j` through
-    its line (:mod:`landlab_sph.surface.gauge`) after every sub-step, averaged
-    over each :meth:`run_one_step` (trapezoidal in time), so it is smooth
-    instead of moving in steps of one particle's volume. A step with no particles and no runoff
-    costs a few array passes over the nodes.
+    Gauges: :attr:`outlet_hydrograph` and :attr:`gauges` are the SPH volume
+    flux :math:`\sum_j V_j \mathbf v_j W_j` through gauge lines one cell
+    inside the outlets and the user's lines (:mod:`landlab_sph.surface.gauge`),
+    after every sub-step, averaged over each :meth:`run_one_step`
+    (:mod:`landlab_sph.surface.hydrograph`).
 
     Parameters
     ----------
@@ -143,18 +131,14 @@ class ShallowWaterSPH(Checkpointed, Component):
         ``grid.dx / 2``.
     mannings_n : float, array or str, optional
         Manning roughness [s/m^(1/3)], >= 0: a number, an array at nodes, or
-        the name of a node field (read again at every :meth:`run_one_step`),
-        as Landlab's OverlandFlow takes it; each particle feels the n of the
-        node under it (whose cell holds it), not a mean of the nodes around
-        it, since a node's value stands for its cell (a land-cover class, a
-        block's effective n from :func:`landlab_sph.job.dem.coarsen_dem`).
-        0 means frictionless.
+        the name of a node field (read again at every :meth:`run_one_step`);
+        each particle feels the n of the node whose cell holds it. 0 means
+        frictionless.
     cfl : float, optional
         Courant number in (0, 1] of the internal sub-steps.
     smoothing_factor : float, optional
         :math:`\eta = h / \sqrt{V/d}`, in [1, 2] (default 1.5, ~28 neighbours;
-        2 gives ~50, a smaller lattice ripple of the depth for more work per
-        sub-step: benchmarks/README.md).
+        2 gives ~50).
     artificial_viscosity : float, optional
         Artificial-viscosity coefficient alpha >= 0 (shock capturing).
     max_smoothing_length : float, optional
@@ -163,30 +147,23 @@ class ShallowWaterSPH(Checkpointed, Component):
     kernel : {"wendland", "cubic"}, optional
         Smoothing kernel.
     neighbour_skin : float, optional
-        Relative skin s >= 0 of the pair lists for water at rest: each
-        particle may move by s / 2 of its support radius (or its support grow
-        by as much) before the lists are rebuilt (:mod:`landlab_sph.surface.swe_pairs`);
-        0 rebuilds them every sub-step. The results do not depend on it beyond
-        round-off, except near walls: a kept build's mirror images (made for
-        faces within the particle's support plus its allowance, at the build's
-        positions) can differ from a fresh build's where a thin neighbour's
-        support reaches them or a wall ends inside the water.
+        Relative skin s >= 0 of the pair lists: each particle may move by s /
+        2 of its support radius (or its support grow by as much) before the
+        lists are rebuilt (:mod:`landlab_sph.surface.swe_pairs`); 0 rebuilds
+        them every sub-step. Results depend on it only by round-off, and near
+        walls by the mirror images of a kept build.
     neighbour_steps : float, optional
         Sub-steps the pair lists are meant to last, >= 0: a moving particle's
-        allowance also covers the distance it would go in that many sub-steps
-        at its velocity and acceleration, up to half its support radius. So
-        water at rest keeps tight lists and a fast front does not force a
-        rebuild every few steps (100k-particle dam break: 1.1-1.3x the
-        particle-steps/s of a uniform skin of 0.25). 0: the skin alone.
+        allowance also covers the distance it would go in that many sub-steps,
+        up to half its support radius. 0: the skin alone.
     gravity : float, optional
         Gravitational acceleration [m/s^2].
     erosion_coefficient : float, array or str, optional
         K_e [m/s/Pa^a], >= 0 (a number, an array at nodes or a node field's
-        name, like ``mannings_n``; e.g. bedrock versus alluvium); 0
-        everywhere (default) means no erosion.
+        name, like ``mannings_n``); 0 everywhere (default): no erosion.
     critical_shear_stress : float, array, str or None, optional
-        tau_c [Pa], >= 0 (a number, an array at nodes or a node field's name);
-        default from ``grain_size`` by the Shields curve, else 0.
+        tau_c [Pa], >= 0 (likewise); default from ``grain_size`` by the
+        Shields curve, else 0.
     erosion_exponent : float, optional
         a [-], > 0 (default 1).
     grain_size : float, optional
@@ -202,37 +179,27 @@ class ShallowWaterSPH(Checkpointed, Component):
         Bed porosity in [0, 1); C never exceeds 1 - porosity.
     morphological_factor : float, optional
         Bed change per step multiplier M, >= 1 (a warning when a step's bed
-        change passes 10% of the water depth); with ``bed_change_fraction``
-        the largest factor of a step.
+        change passes 10% of the water depth).
     bed_change_fraction : float or None, optional
-        None (default): every step uses ``morphological_factor``. A fraction f
-        in (0, 1): each hydrodynamic (CFL) step uses the largest factor in
-        [1, M] that keeps its bed change within f times the water depth at
-        every node (an adaptive morphological factor, so a long-term run stays
-        in the model's range of validity); the warning then fires only if the
-        flow moves the bed faster than that at factor 1. The bed-evolution time
-        represented is ``morphology["time"]`` (M times the run time with a
-        fixed factor): a driver that needs a given span runs until it is
-        reached.
+        None (default): every step uses M. A fraction f in (0, 1): each CFL
+        step uses the largest factor in [1, M] that keeps its bed change
+        within f times the water depth at every node; :attr:`morphology`
+        gives the bed-evolution time represented.
     near_bed_factor : float, optional
         beta >= 1: near-bed over depth-averaged concentration in the deposition
         rate beta v_s C (1: a well-mixed column).
     bed_exchange : {"node", "footprint"}, optional
-        Where a particle's erosion and deposition act on the bed: "node"
-        (default), all on the node under the particle (the nearest open node
-        if that is a wall or an outlet); "footprint", shared over the open
-        nodes of its kernel footprint, :math:`W(|x_i - x_n|, \max(h_i, \Delta/\sqrt 2))`
-        normalised (:mod:`landlab_sph.surface.footprint`), so that a particle wider
-        than a cell does not dig a cell-sized pit. Either way the volumes are
-        conserved exactly. Use "footprint" when particles are wider than a
-        cell, as in long-term runs (benchmarks/README.md compares the two).
+        Where a particle's erosion and deposition act: "node" (default), the
+        node under it (the nearest open node if that is a wall or an outlet);
+        "footprint", the open nodes of its kernel footprint, weighted by
+        :math:`W(|x_i - x_n|, \max(h_i, \Delta/\sqrt 2))` normalised
+        (:mod:`landlab_sph.surface.footprint`), for particles wider than a cell.
     channel_area_threshold : float or None, optional
-        Drainage area [m^2] from which a node is a channel node (channel mode);
-        None (default) gives local mode: particles are born where runoff falls.
-        When the bed changes, the routing is recomputed (by a FlowAccumulator run
-        here, on a private copy of the grid, if the flow fields were not on the
-        grid at construction; otherwise
-        the grid's fields are read again, so rerun your FlowAccumulator first).
+        Drainage area [m^2] from which a node is a channel node (channel
+        mode); None (default): particles are born where runoff falls. A
+        changed bed reroutes (by a FlowAccumulator run here, on a private copy
+        of the grid, if the flow fields were not on the grid at construction;
+        otherwise the grid's fields are read again: rerun your FlowAccumulator first).
     runoff_particle_volume : float, optional
         Volume of each particle born from runoff [m^3]; default
         ``0.1 m * particle_spacing**2`` (a 10 cm column on the seeding lattice).
@@ -240,17 +207,12 @@ class ShallowWaterSPH(Checkpointed, Component):
         Seed (>= 0) of the random positions of new particles inside their
         cells; None draws a fresh one.
     infiltration_rate, evaporation_rate : float, array or str, optional
-        Loss rates of standing water depth [m/s], >= 0: a number, an array at
-        nodes, or the name of a node field (read at every step). At the start
-        of each :meth:`run_one_step` of ``dt`` a column of volume V and depth d
-        loses :math:`\min(V, (f + e) (V/d) \Delta t)` (its area V/d times the
-        depth lost) at the rates of the node under it, and each runoff node
-        store :math:`\min(S, (f + e) \Delta x \Delta y \Delta t)`
-        (:mod:`landlab_sph.surface.losses`); a column that loses all its water
-        is gone, and grains that its water leaves behind settle on the bed
-        under it. ``water_budget`` counts them in ``removed`` (split
-        ``infiltrated``, ``evaporated``, ``at_outlets``). Default 0: water
-        leaves only at outlets.
+        Loss rates f, e of standing water depth [m/s], >= 0 (a number, an
+        array at nodes or a node field's name). At the start of each step a
+        column of volume V and depth d loses :math:`\min(V, (f + e) (V/d)
+        \Delta t)`, a node store :math:`\min(S, (f + e) \Delta x \Delta y
+        \Delta t)` (:mod:`landlab_sph.surface.losses`); grains left without
+        water settle on the bed. Default 0.
     gauges : sequence of segments, optional
         Cross-sections ``[(x0, y0), (x1, y1)]`` [m] where :attr:`gauges`
         records the discharge, positive to the right of (x0, y0) -> (x1, y1).
@@ -433,20 +395,10 @@ class ShallowWaterSPH(Checkpointed, Component):
         self._z_read = np.array(self._grid.at_node["topographic__elevation"], dtype=float)
 
     def _seed_from_depth(self, depth):
-        """Particles on a square lattice of spacing ``particle_spacing``, aligned
-        with the cell faces, over the wet open cells; each carries the water of
-        its lattice cell."""
-        s = self._spacing
-        ny, nx = self._shape
-        xs = np.arange(self._x0 - 0.5 * self._dx + 0.5 * s, self._x0 + (nx - 0.5) * self._dx, s)
-        ys = np.arange(self._y0 - 0.5 * self._dy + 0.5 * s, self._y0 + (ny - 0.5) * self._dy, s)
-        px, py = (a.ravel() for a in np.meshgrid(xs, ys))
-        ii = np.floor((px - self._x0) / self._dx + 0.5).astype(int)
-        jj = np.floor((py - self._y0) / self._dy + 0.5).astype(int)
-        node = jj * nx + ii
-        d = depth[node]
-        keep = (d > 0.0) & (self._node_kind.ravel()[node] == OPEN)
-        self.add_particles(px[keep], py[keep], d[keep] * s * s)
+        """Particles on the lattice of spacing ``particle_spacing`` over the wet open cells
+        (:func:`landlab_sph.surface.terrain.seeding_lattice`)."""
+        x, y, volume = seeding_lattice(depth, self._node_kind, self._x0, self._y0, self._dx, self._dy, self._spacing)
+        self.add_particles(x, y, volume)
 
     # ------------------------------------------------------------ public API
     @documented(
@@ -826,12 +778,8 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         self._ensure_forces()
         nodes = np.flatnonzero(self._node_kind.ravel() == OPEN)
         xy = np.column_stack([grid.x_of_node[nodes], grid.y_of_node[nodes]])
-        dn, ux, uy = self._forces.cell_means(self._store, xy, self._dx, self._dy)
-        d = np.zeros(grid.number_of_nodes)
-        ux_all = np.zeros_like(d)
-        uy_all = np.zeros_like(d)
-        d[nodes], ux_all[nodes], uy_all[nodes] = dn, ux, uy
-        ux, uy = ux_all, uy_all
+        d, ux, uy = (np.zeros(grid.number_of_nodes) for _ in range(3))
+        d[nodes], ux[nodes], uy[nodes] = self._forces.cell_means(self._store, xy, self._dx, self._dy)
         depth[:] = d
         speed[:] = np.hypot(ux, uy)
         discharge[:] = d * speed * self._dx

@@ -37,8 +37,10 @@ import math
 import numpy as np
 
 from landlab_sph.engine._numba import jit, pjit, prange
+from landlab_sph.engine.nodes import OPEN
 
-__all__ = ["bicubic_coefficients", "sample_bed", "bed_at", "fill_solid", "curvature_bound", "curvature_at"]
+__all__ = ["bicubic_coefficients", "sample_bed", "bed_at", "fill_solid", "curvature_bound", "curvature_at",
+           "seeding_lattice"]
 
 # Hermite basis: p(s) = [1 s s^2 s^3] . M . [p0, p1, p0', p1']
 _M = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [-3.0, 3.0, -2.0, -1.0], [2.0, -2.0, 1.0, 1.0]])
@@ -345,3 +347,21 @@ def sample_bed(x, y, coef, x0, y0, dx, dy):
     for k in prange(n):
         b[k], bx[k], by[k], bxx[k], bxy[k], byy[k] = bed_at(x[k], y[k], coef, x0, y0, dx, dy)
     return b, bx, by, bxx, bxy, byy
+
+
+def seeding_lattice(depth, node_kind, x0, y0, dx, dy, s):
+    """Water of the node depths ``depth`` [m] as particles on a square lattice of
+    spacing ``s`` [m], aligned with the cell faces of the raster (node kinds
+    ``node_kind``, lower-left node ``x0, y0`` [m], spacing ``dx, dy`` [m]): the
+    points ``x, y`` [m] over the wet OPEN cells and the ``volume`` [m^3] of
+    water in each one's lattice cell, ``depth * s**2``."""
+    ny, nx = node_kind.shape
+    xs = np.arange(x0 - 0.5 * dx + 0.5 * s, x0 + (nx - 0.5) * dx, s)
+    ys = np.arange(y0 - 0.5 * dy + 0.5 * s, y0 + (ny - 0.5) * dy, s)
+    px, py = (a.ravel() for a in np.meshgrid(xs, ys))
+    ii = np.floor((px - x0) / dx + 0.5).astype(int)
+    jj = np.floor((py - y0) / dy + 0.5).astype(int)
+    node = jj * nx + ii
+    d = depth[node]
+    keep = (d > 0.0) & (node_kind.ravel()[node] == OPEN)
+    return px[keep], py[keep], d[keep] * s * s
