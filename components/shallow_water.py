@@ -138,7 +138,7 @@ class ShallowWaterSPH(Checkpointed, Component):
         Courant number in (0, 1] of the internal sub-steps.
     smoothing_factor : float, optional
         :math:`\eta = h / \sqrt{V/d}`, in [1, 2] (default 1.5, ~28 neighbours;
-        2 gives ~50).
+        2 gives ~50: a smaller lattice ripple of the depth, more work per sub-step).
     artificial_viscosity : float, optional
         Artificial-viscosity coefficient alpha >= 0 (shock capturing).
     max_smoothing_length : float, optional
