@@ -119,3 +119,24 @@ def test_initial_depth_given_by_the_user_is_kept(cls):
     comp = cls(grid, particle_spacing=0.25)
     assert grid.at_node["surface_water__depth"] is depth
     assert comp.water_budget["stored"] == pytest.approx(16 * 0.5, rel=1e-12)
+
+
+@pytest.mark.parametrize("cls", [ShallowWaterSPH, WaterSedimentSPH3D])
+def test_shared_docstrings_name_every_argument_and_every_budget_key(cls):
+    """The texts written once for both components (components._docs) are filled in
+    for each: add_particles names each of its arguments, the budgets each of their keys."""
+    import inspect
+    import re
+
+    doc = cls.add_particles.__doc__
+    for name in list(inspect.signature(cls.add_particles).parameters)[1:]:
+        assert re.search(rf"^{name}\b|, {name}\b", doc, re.M), name
+    grid = RasterModelGrid((5, 5), xy_spacing=0.1)
+    grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    grid.add_zeros("topographic__elevation", at="node")
+    sph = cls(grid)
+    for prop in ("water_budget", "sediment_budget"):
+        text = getattr(cls, prop).__doc__
+        assert "{" not in text
+        for key in getattr(sph, prop):
+            assert re.search(rf"``{key}\b", text), (prop, key)
