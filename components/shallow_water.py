@@ -6,34 +6,31 @@ pair lists in :mod:`landlab_sph.surface.forces`, the bed interpolant in
 module holds the state and lists the passes of one step.
 """
 
-import math
 
 import numpy as np
-import xarray as xr
 from landlab import Component, RasterModelGrid
 
+from landlab_sph.components._budgets import sediment_budget, water_budget
 from landlab_sph.components._checkpoint import Checkpointed
 from landlab_sph.components import _checks as checks
-from landlab_sph.components._fields import grid_kept_on_failure, info, step_kept_on_failure
+from landlab_sph.components._docs import ADD_PARTICLES, SEDIMENT_BUDGET, WATER_BUDGET, documented
+from landlab_sph.components._fields import grid_kept_on_failure, info, particle_dataset, step_kept_on_failure
 from landlab_sph.components._losses import SharedDepth, StandingWaterLosses
 from landlab_sph.components._runoff import GridRunoff
 from landlab_sph.components._surface_sediment import SurfaceSedimentExchange, sediment_keywords
 from landlab_sph.engine.kernels import KERNEL_CODES, kernel_code
 from landlab_sph.engine.particles import ParticleStore
-from landlab_sph.surface.swe import (
-    accelerations,
-    apply_friction,
-    energy,
-    stable_time_step,
-    tangential_accelerations,
-)
-from landlab_sph.surface.forces import GEOMETRY, SurfaceForces
+from landlab_sph.surface.swe import accelerations, energy, stable_time_step
+from landlab_sph.surface.forces import SurfaceForces
 from landlab_sph.surface.gauge import check_segments, outlet_fence
+from landlab_sph.surface.hydrograph import GaugeRecord
 from landlab_sph.surface.refine import Refinement, refine_store
-from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_onto_bed
-from landlab_sph.surface.terrain import bicubic_coefficients, curvature_at, curvature_bound, fill_solid, sample_bed
+from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_within_walls, half_kick
+from landlab_sph.surface.terrain import (
+    bicubic_coefficients, curvature_at, curvature_bound, fill_solid, seeding_lattice,
+)
 from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes, nearest_nodes
-from landlab_sph.surface.walls import keep_out_of_walls, node_kinds_at, wall_clearance
+from landlab_sph.surface.walls import node_kinds_at, wall_clearance
 
 _PARTICLE_FIELDS = {
     "x": np.float64,
@@ -86,38 +83,26 @@ class ShallowWaterSPH(Checkpointed, Component):
 
     Sediment (on when ``erosion_coefficient`` > 0 or particles are added with
     a ``concentration``): each particle carries a grain volume, C = grains /
-    water volume; the bed shear of the depth-averaged flow
-    :math:`\tau = \rho g n^2 |V|^2 / d^{1/3}` erodes
-    :math:`J_e = K_e (\tau - \tau_c)^a` from the node under it (or its kernel footprint,
-    ``bed_exchange``),
-    grains settle back at :math:`\beta v_s C` and C diffuses between
-    particles (:mod:`landlab_sph.surface.swe_sediment`). The bed changes by
+    water volume; the bed shear :math:`\tau = \rho g n^2 |V|^2 / d^{1/3}`
+    erodes :math:`J_e = K_e (\tau - \tau_c)^a` from the bed under it, grains
+    settle back at :math:`\beta v_s C` and C diffuses between particles
+    (:mod:`landlab_sph.surface.swe_sediment`). The bed changes by
     ``morphological_factor`` times the net deposit / (1 - porosity) per cell
-    area, within the step (whenever the pending change passes half the guard
-    fraction of the water depth; the flow sees it from the next sub-step)
-    and at its end; with ``soil__depth`` only soil is eroded and
-    ``soil__depth`` changes with the bed. ``sediment_budget`` counts the grain
-    volumes; particles leaving at outlets carry theirs into its ``removed``
-    and into ``sediment__outflux`` [m^3/s] at the outlet node, over the step.
-    With ``bed_change_fraction`` the factor adapts step by step so that no
-    step moves the bed by more than that fraction of the water depth;
-    :attr:`morphology` reports the bed-evolution time represented.
+    area, within the step (when the pending change passes half the guard
+    fraction of the water depth) and at its end; with ``soil__depth`` only
+    soil is eroded (:mod:`landlab_sph.components._surface_sediment`).
+    Particles leaving at outlets carry their grains into ``sediment_budget``'s
+    ``removed`` and into ``sediment__outflux`` [m^3/s] at the outlet node.
 
-    Runoff: when the grid has ``water__unit_flux_in`` (node, m/s; written by
-    the user, e.g. from PrecipitationDistribution's ``rainfall__flux`` by
-    :func:`landlab_sph.job.forcing.rainfall_to_runoff`), each
-    :meth:`run_one_step` adds ``rate * dx * dy * dt`` to a store per node (at the
-    start of the step) and every store that holds a particle volume
-    (``runoff_particle_volume``) gives birth to particles inside its node's cell
-    (a :class:`landlab_sph.engine.runoff.RunoffSource`). With ``channel_area_threshold``
-    (channel mode) runoff on hillslope nodes (drainage area below it, from the
-    grid's ``flow__receiver_node`` and ``drainage_area`` when a FlowAccumulator
-    made them, else from a D8 FlowAccumulator run here on a private copy of
-    the grid, which adds no field to yours) is routed down the flow
-    receivers to the first channel node and born there, so particles exist only
-    in channels. The hillslope routing assumes *zero travel time*: water reaches
-    its channel node in the step in which it falls. ``water_budget`` counts the
-    runoff and the water still in the node stores.
+    Runoff: ``water__unit_flux_in`` [m/s] (written by the user, e.g. from
+    PrecipitationDistribution's ``rainfall__flux`` by
+    :func:`landlab_sph.job.forcing.rainfall_to_runoff`) fills a store per node
+    at the start of each step; a store holding ``runoff_particle_volume``
+    gives birth to a particle in its node's cell, or with
+    ``channel_area_threshold`` at the first channel node down the flow
+    receivers, the hillslope routing taking zero travel time
+    (:mod:`landlab_sph.components._runoff`; a FlowAccumulator run here works on
+    a private copy of the grid, which adds no field to yours).
 
     Sharing the grid: ``surface_water__depth`` is ``inout``, as for
     Landlab's OverlandFlow and SoilInfiltrationGreenAmpt. A decrease that
@@ -128,13 +113,11 @@ class ShallowWaterSPH(Checkpointed, Component):
     ``taken_by_grid`` and ``given_by_grid``
     (:class:`landlab_sph.components._losses.SharedDepth`).
 
-    Gauges: :attr:`outlet_hydrograph` is the discharge through gauge lines one
-    cell inside the outlets, and ``gauges`` adds lines of the user's; each
-    measures the SPH volume flux :math:`\sum_j V_j \mathbf v_j W_j` through
-    its line (:mod:`landlab_sph.surface.gauge`) after every sub-step, averaged
-    over each :meth:`run_one_step` (trapezoidal in time), so it is smooth
-    instead of moving in steps of one particle's volume. A step with no particles and no runoff
-    costs a few array passes over the nodes.
+    Gauges: :attr:`outlet_hydrograph` and :attr:`gauges` are the SPH volume
+    flux :math:`\sum_j V_j \mathbf v_j W_j` through gauge lines one cell
+    inside the outlets and the user's lines (:mod:`landlab_sph.surface.gauge`),
+    after every sub-step, averaged over each :meth:`run_one_step`
+    (:mod:`landlab_sph.surface.hydrograph`).
 
     Parameters
     ----------
@@ -148,18 +131,14 @@ class ShallowWaterSPH(Checkpointed, Component):
         ``grid.dx / 2``.
     mannings_n : float, array or str, optional
         Manning roughness [s/m^(1/3)], >= 0: a number, an array at nodes, or
-        the name of a node field (read again at every :meth:`run_one_step`),
-        as Landlab's OverlandFlow takes it; each particle feels the n of the
-        node under it (whose cell holds it), not a mean of the nodes around
-        it, since a node's value stands for its cell (a land-cover class, a
-        block's effective n from :func:`landlab_sph.job.dem.coarsen_dem`).
-        0 means frictionless.
+        the name of a node field (read again at every :meth:`run_one_step`);
+        each particle feels the n of the node whose cell holds it. 0 means
+        frictionless.
     cfl : float, optional
         Courant number in (0, 1] of the internal sub-steps.
     smoothing_factor : float, optional
         :math:`\eta = h / \sqrt{V/d}`, in [1, 2] (default 1.5, ~28 neighbours;
-        2 gives ~50, a smaller lattice ripple of the depth for more work per
-        sub-step: benchmarks/README.md).
+        2 gives ~50: a smaller lattice ripple of the depth, more work per sub-step).
     artificial_viscosity : float, optional
         Artificial-viscosity coefficient alpha >= 0 (shock capturing).
     max_smoothing_length : float, optional
@@ -168,30 +147,23 @@ class ShallowWaterSPH(Checkpointed, Component):
     kernel : {"wendland", "cubic"}, optional
         Smoothing kernel.
     neighbour_skin : float, optional
-        Relative skin s >= 0 of the pair lists for water at rest: each
-        particle may move by s / 2 of its support radius (or its support grow
-        by as much) before the lists are rebuilt (:mod:`landlab_sph.surface.swe_pairs`);
-        0 rebuilds them every sub-step. The results do not depend on it beyond
-        round-off, except near walls: a kept build's mirror images (made for
-        faces within the particle's support plus its allowance, at the build's
-        positions) can differ from a fresh build's where a thin neighbour's
-        support reaches them or a wall ends inside the water.
+        Relative skin s >= 0 of the pair lists: each particle may move by s /
+        2 of its support radius (or its support grow by as much) before the
+        lists are rebuilt (:mod:`landlab_sph.surface.swe_pairs`); 0 rebuilds
+        them every sub-step. Results depend on it only by round-off, and near
+        walls by the mirror images of a kept build.
     neighbour_steps : float, optional
         Sub-steps the pair lists are meant to last, >= 0: a moving particle's
-        allowance also covers the distance it would go in that many sub-steps
-        at its velocity and acceleration, up to half its support radius. So
-        water at rest keeps tight lists and a fast front does not force a
-        rebuild every few steps (100k-particle dam break: 1.1-1.3x the
-        particle-steps/s of a uniform skin of 0.25). 0: the skin alone.
+        allowance also covers the distance it would go in that many sub-steps,
+        up to half its support radius. 0: the skin alone.
     gravity : float, optional
         Gravitational acceleration [m/s^2].
     erosion_coefficient : float, array or str, optional
         K_e [m/s/Pa^a], >= 0 (a number, an array at nodes or a node field's
-        name, like ``mannings_n``; e.g. bedrock versus alluvium); 0
-        everywhere (default) means no erosion.
+        name, like ``mannings_n``); 0 everywhere (default): no erosion.
     critical_shear_stress : float, array, str or None, optional
-        tau_c [Pa], >= 0 (a number, an array at nodes or a node field's name);
-        default from ``grain_size`` by the Shields curve, else 0.
+        tau_c [Pa], >= 0 (likewise); default from ``grain_size`` by the
+        Shields curve, else 0.
     erosion_exponent : float, optional
         a [-], > 0 (default 1).
     grain_size : float, optional
@@ -207,39 +179,29 @@ class ShallowWaterSPH(Checkpointed, Component):
         Bed porosity in [0, 1); C never exceeds 1 - porosity.
     morphological_factor : float, optional
         Bed change per step multiplier M, >= 1 (a warning when a step's bed
-        change passes 10% of the water depth); with ``bed_change_fraction``
-        the largest factor of a step.
+        change passes 10% of the water depth).
     bed_change_fraction : float or None, optional
-        None (default): every step uses ``morphological_factor``. A fraction f
-        in (0, 1): each hydrodynamic step is shortened (to no less than a
-        quarter of its CFL step) so that its bed change at the full factor M
-        stays within f times the water depth at every node, and a step whose
-        change still passes it uses the largest factor in [1, M] that keeps it
-        within (so a long-term run stays in the model's range of validity, and
-        the flow is sampled evenly in time); the warning then fires only if the
-        flow moves the bed faster than that at factor 1. The bed-evolution time
-        represented is ``morphology["time"]`` (M times the run time with a
-        fixed factor): a driver that needs a given span runs until it is
-        reached.
+        None (default): every step uses M. A fraction f in (0, 1): each
+        hydrodynamic step is shortened (to no less than a quarter of its CFL
+        step) so that its bed change at the full factor M stays within f times
+        the water depth at every node, and a step whose change still passes it
+        uses the largest factor in [1, M] that keeps it within;
+        :attr:`morphology` gives the bed-evolution time represented.
     near_bed_factor : float, optional
         beta >= 1: near-bed over depth-averaged concentration in the deposition
         rate beta v_s C (1: a well-mixed column).
     bed_exchange : {"node", "footprint"}, optional
-        Where a particle's erosion and deposition act on the bed: "node"
-        (default), all on the node under the particle (the nearest open node
-        if that is a wall or an outlet); "footprint", shared over the open
-        nodes of its kernel footprint, :math:`W(|x_i - x_n|, \max(h_i, \Delta/\sqrt 2))`
-        normalised (:mod:`landlab_sph.surface.footprint`), so that a particle wider
-        than a cell does not dig a cell-sized pit. Either way the volumes are
-        conserved exactly. Use "footprint" when particles are wider than a
-        cell, as in long-term runs (benchmarks/README.md compares the two).
+        Where a particle's erosion and deposition act: "node" (default), the
+        node under it (the nearest open node if that is a wall or an outlet);
+        "footprint", the open nodes of its kernel footprint, weighted by
+        :math:`W(|x_i - x_n|, \max(h_i, \Delta/\sqrt 2))` normalised
+        (:mod:`landlab_sph.surface.footprint`), for particles wider than a cell.
     channel_area_threshold : float or None, optional
-        Drainage area [m^2] from which a node is a channel node (channel mode);
-        None (default) gives local mode: particles are born where runoff falls.
-        When the bed changes, the routing is recomputed (by a FlowAccumulator run
-        here, on a private copy of the grid, if the flow fields were not on the
-        grid at construction; otherwise
-        the grid's fields are read again, so rerun your FlowAccumulator first).
+        Drainage area [m^2] from which a node is a channel node (channel
+        mode); None (default): particles are born where runoff falls. A
+        changed bed reroutes (by a FlowAccumulator run here, on a private copy
+        of the grid, if the flow fields were not on the grid at construction;
+        otherwise the grid's fields are read again: rerun your FlowAccumulator first).
     runoff_particle_volume : float, optional
         Volume of each particle born from runoff [m^3]; default
         ``0.1 m * particle_spacing**2`` (a 10 cm column on the seeding lattice).
@@ -247,17 +209,12 @@ class ShallowWaterSPH(Checkpointed, Component):
         Seed (>= 0) of the random positions of new particles inside their
         cells; None draws a fresh one.
     infiltration_rate, evaporation_rate : float, array or str, optional
-        Loss rates of standing water depth [m/s], >= 0: a number, an array at
-        nodes, or the name of a node field (read at every step). At the start
-        of each :meth:`run_one_step` of ``dt`` a column of volume V and depth d
-        loses :math:`\min(V, (f + e) (V/d) \Delta t)` (its area V/d times the
-        depth lost) at the rates of the node under it, and each runoff node
-        store :math:`\min(S, (f + e) \Delta x \Delta y \Delta t)`
-        (:mod:`landlab_sph.surface.losses`); a column that loses all its water
-        is gone, and grains that its water leaves behind settle on the bed
-        under it. ``water_budget`` counts them in ``removed`` (split
-        ``infiltrated``, ``evaporated``, ``at_outlets``). Default 0: water
-        leaves only at outlets.
+        Loss rates f, e of standing water depth [m/s], >= 0 (a number, an
+        array at nodes or a node field's name). At the start of each step a
+        column of volume V and depth d loses :math:`\min(V, (f + e) (V/d)
+        \Delta t)`, a node store :math:`\min(S, (f + e) \Delta x \Delta y
+        \Delta t)` (:mod:`landlab_sph.surface.losses`); grains left without
+        water settle on the bed. Default 0.
     gauges : sequence of segments, optional
         Cross-sections ``[(x0, y0), (x1, y1)]`` [m] where :attr:`gauges`
         records the discharge, positive to the right of (x0, y0) -> (x1, y1).
@@ -407,10 +364,8 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy, wall_clearance(self._node_kind))
             self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
             self._read_bed()
-            self._fence = outlet_fence(self._node_kind, self._x0, self._y0, self._dx, self._dy)
-            self._gauge_lines = gauge_lines
-            self._segments = np.vstack([self._gauge_lines, self._fence.segments])
-            self._zone_runoff = 0.0
+            self._record = GaugeRecord(gauge_lines, outlet_fence(self._node_kind, self._x0, self._y0, self._dx,
+                                                                 self._dy))
 
             self._store = ParticleStore(_PARTICLE_FIELDS)
             self._time = 0.0
@@ -425,7 +380,6 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._runoff = GridRunoff(grid, self._node_kind, threshold, volume, seed)
             self._losses = StandingWaterLosses(grid, infiltration_rate, evaporation_rate)
             self._shared = SharedDepth(grid, self._node_kind.ravel() == OPEN)
-            self._hydrograph = ([], [], [], [])  # time, discharge, counted removal, user gauges
             self.initialize_output_fields()  # an existing surface_water__depth (the initial depth) stays
             restoring = getattr(self, "_restoring", False)  # from_state brings its own particles
             if initial_depth is not None and np.any(initial_depth > 0.0) and not restoring:
@@ -443,50 +397,20 @@ class ShallowWaterSPH(Checkpointed, Component):
         self._z_read = np.array(self._grid.at_node["topographic__elevation"], dtype=float)
 
     def _seed_from_depth(self, depth):
-        """Particles on a square lattice of spacing ``particle_spacing``, aligned
-        with the cell faces, over the wet open cells; each carries the water of
-        its lattice cell."""
-        s = self._spacing
-        ny, nx = self._shape
-        xs = np.arange(self._x0 - 0.5 * self._dx + 0.5 * s, self._x0 + (nx - 0.5) * self._dx, s)
-        ys = np.arange(self._y0 - 0.5 * self._dy + 0.5 * s, self._y0 + (ny - 0.5) * self._dy, s)
-        px, py = (a.ravel() for a in np.meshgrid(xs, ys))
-        ii = np.floor((px - self._x0) / self._dx + 0.5).astype(int)
-        jj = np.floor((py - self._y0) / self._dy + 0.5).astype(int)
-        node = jj * nx + ii
-        d = depth[node]
-        keep = (d > 0.0) & (self._node_kind.ravel()[node] == OPEN)
-        self.add_particles(px[keep], py[keep], d[keep] * s * s)
+        """Particles on the lattice of spacing ``particle_spacing`` over the wet open cells
+        (:func:`landlab_sph.surface.terrain.seeding_lattice`)."""
+        x, y, volume = seeding_lattice(depth, self._node_kind, self._x0, self._y0, self._dx, self._dy, self._spacing)
+        self.add_particles(x, y, volume)
 
     # ------------------------------------------------------------ public API
+    @documented(
+        ADD_PARTICLES, what="",
+        positions="x, y : array_like\n    Positions [m]; must be inside open (not wall, not outlet) cells.\n"
+                  "volume : array_like or float\n    Water volume of each particle [m^3], > 0.",
+        velocity="u, v", switch="; a positive one switches the sediment model on", bad="volumes <= 0, ", below="",
+        notes="",
+    )
     def add_particles(self, x, y, volume, u=None, v=None, concentration=None):
-        """Add water particles.
-
-        Parameters
-        ----------
-        x, y : array_like
-            Positions [m]; must be inside open (not wall, not outlet) cells.
-        volume : array_like or float
-            Water volume of each particle [m^3], > 0.
-        u, v : array_like or float, optional
-            Horizontal velocity components [m/s] (default 0).
-        concentration : array_like or float, optional
-            Sediment volume concentration C [-] in [0, 1 - porosity] (default
-            0); a positive one switches the sediment model on.
-
-        Returns
-        -------
-        ndarray of int
-            The ids of the new particles.
-
-        Raises
-        ------
-        ValueError
-            Naming the argument (:func:`landlab_sph.components._checks.check_particles`):
-            non-numbers, 2-D arrays, lengths unlike x's, non-finite values,
-            volumes <= 0, concentrations out of range, positions outside the
-            open cells. Nothing is added then.
-        """
         p = checks.check_particles(
             self._node_kind, (self._x0, self._y0, self._dx, self._dy), x=x, y=y, volume=volume,
             concentration=concentration, c_max=self._sediment.params.c_max, u=u, v=v,
@@ -511,40 +435,15 @@ class ShallowWaterSPH(Checkpointed, Component):
         return len(self._store)
 
     @property
+    @documented(WATER_BUDGET, density="", escaped="", losses="",
+                grid=" (:class:`~landlab_sph.components._losses.SharedDepth`)")
     def water_budget(self):
-        """Water volumes [m^3]: ``added`` (runoff plus particles added or seeded
-        plus ``given_by_grid``), ``removed`` (``at_outlets``, by particles or by
-        runoff that fell on an outlet node, plus ``infiltrated``,
-        ``evaporated`` and ``taken_by_grid``), ``stored`` (in particles and
-        node stores) and ``residual = added - removed - stored``; the splits:
-        ``runoff`` (runoff added), ``at_outlets``, ``infiltrated``,
-        ``evaporated``, ``in_particles``, ``in_node_stores``, and
-        ``given_by_grid`` / ``taken_by_grid``, the water that other components
-        added to or took from ``surface_water__depth`` between steps
-        (:class:`~landlab_sph.components._losses.SharedDepth`)."""
         src = self._runoff.source
-        in_particles = float(np.sum(self._store["volume"]))
-        in_stores = src.stored
-        losses = self._losses
-        shared = self._shared
-        added = self._added + src.added + shared.given
-        at_outlets = self._removed + src.passed
-        removed = at_outlets + losses.infiltrated + losses.evaporated + shared.taken
-        stored = in_particles + in_stores
-        return {
-            "added": added,
-            "removed": removed,
-            "stored": stored,
-            "residual": added - removed - stored,
-            "runoff": src.added,
-            "at_outlets": at_outlets,
-            "infiltrated": losses.infiltrated,
-            "evaporated": losses.evaporated,
-            "in_particles": in_particles,
-            "in_node_stores": in_stores,
-            "given_by_grid": shared.given,
-            "taken_by_grid": shared.taken,
-        }
+        losses, shared = self._losses, self._shared
+        return water_budget(with_particles=self._added, runoff=src.added, given_by_grid=shared.given,
+                            at_outlets=self._removed + src.passed, infiltrated=losses.infiltrated,
+                            evaporated=losses.evaporated, taken_by_grid=shared.taken,
+                            in_particles=float(np.sum(self._store["volume"])), in_node_stores=src.stored)
 
     @property
     def runoff(self):
@@ -559,26 +458,18 @@ class ShallowWaterSPH(Checkpointed, Component):
         plus the runoff that reaches the cells behind them or an outlet node;
         ``removal`` [m^3/s], the water counted out at the outlets over the step
         (what ``water_budget["removed"]`` adds up), divided by its length."""
-        time, discharge, removal, _ = self._hydrograph
-        return {"time": np.array(time), "discharge": np.array(discharge), "removal": np.array(removal)}
+        return self._record.hydrograph()
 
     @property
     def gauges(self):
         """The ``gauges`` discharges as an :class:`xarray.Dataset`: ``discharge``
         (time, gauge) [m^3/s], the mean over each :meth:`run_one_step`, with the
         segments' ends ``x0, y0, x1, y1`` [m]."""
-        seg = self._gauge_lines
-        q = np.array(self._hydrograph[3], dtype=float).reshape(-1, seg.shape[0])
-        coords = {"time": ("time", np.array(self._hydrograph[0]), {"units": "s"})}
-        for k, name in enumerate(("x0", "y0", "x1", "y1")):
-            coords[name] = ("gauge", seg[:, k].copy(), {"units": "m"})
-        doc = "discharge through the segment, positive to the right of (x0, y0) -> (x1, y1), mean over the step"
-        return xr.Dataset({"discharge": (("time", "gauge"), q, {"units": "m**3/s", "long_name": doc})},
-                          coords=coords)
+        return self._record.dataset()
 
     def _gauge_discharges(self):
         """Discharge [m^3/s] now through the user's gauges, then the outlets' gauge lines."""
-        segments = self._segments
+        segments = self._record.segments
         if len(self._store) == 0:
             return np.zeros(segments.shape[0])
         self._ensure_forces()
@@ -589,26 +480,18 @@ class ShallowWaterSPH(Checkpointed, Component):
         """The particles as an :class:`xarray.Dataset` over dimension ``particle``."""
         st = self._store
         self._ensure_forces()
-
-        def var(a, units, doc):
-            return ("particle", np.array(a), {"units": units, "long_name": doc})
-
-        return xr.Dataset(
-            {
-                "x": var(st["x"], "m", "x coordinate"),
-                "y": var(st["y"], "m", "y coordinate"),
-                "z": var(st["b"], "m", "bed elevation under the particle"),
-                "u": var(st["vx"], "m/s", "x component of the horizontal velocity"),
-                "v": var(st["vy"], "m/s", "y component of the horizontal velocity"),
-                "volume": var(st["volume"], "m**3", "water volume"),
-                "depth": var(st["depth"], "m", "vertical water depth (SPH sum)"),
-                "smoothing_length": var(st["h"], "m", "smoothing length h"),
-                "concentration": var(st["sediment"] / st["volume"], "1", "sediment volume concentration C"),
-                "from_split": var(st["from_split"].astype(bool), "1", "born from a particle split"),
-            },
-            coords={"id": ("particle", st.ids.copy(), {"long_name": "stable particle id"})},
-            attrs={"time": self._time, "time_units": "s"},
-        )
+        return particle_dataset({
+            "x": (st["x"], "m", "x coordinate"),
+            "y": (st["y"], "m", "y coordinate"),
+            "z": (st["b"], "m", "bed elevation under the particle"),
+            "u": (st["vx"], "m/s", "x component of the horizontal velocity"),
+            "v": (st["vy"], "m/s", "y component of the horizontal velocity"),
+            "volume": (st["volume"], "m**3", "water volume"),
+            "depth": (st["depth"], "m", "vertical water depth (SPH sum)"),
+            "smoothing_length": (st["h"], "m", "smoothing length h"),
+            "concentration": (st["sediment"] / st["volume"], "1", "sediment volume concentration C"),
+            "from_split": (st["from_split"].astype(bool), "1", "born from a particle split"),
+        }, st.ids, attrs={"time": self._time, "time_units": "s"})
 
     @property
     def refinement_log(self):
@@ -617,30 +500,17 @@ class ShallowWaterSPH(Checkpointed, Component):
         return dict(self._refinement_log)
 
     @property
+    @documented(SEDIMENT_BUDGET, bed="""
+The volumes are the hydrodynamic ones; ``bed`` is the grain volume the bed
+gained, morphologically scaled (``morphological_factor * (deposited -
+eroded)`` with a fixed factor; the sum over steps of each step's factor
+times its exchange with ``bed_change_fraction``): the bed's elevation change
+times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
     def sediment_budget(self):
-        """Sediment (grain) volumes [m^3]: ``added`` (with particles, plus
-        ``eroded`` from the bed), ``removed`` (at outlets, plus ``deposited``
-        on the bed), ``stored`` (``suspended`` in particles) and ``residual =
-        added - removed - stored`` (round-off): the hydrodynamic volumes.
-        ``bed`` is the grain volume the bed gained, morphologically scaled
-        (``morphological_factor * (deposited - eroded)`` with a fixed factor;
-        the sum over steps of each step's factor times its exchange with
-        ``bed_change_fraction``): the bed's elevation change times (1 -
-        porosity) times the cell area, summed over nodes, to round-off."""
         b = self._sediment.budget
-        suspended = float(np.sum(self._store["sediment"]))
-        added = b["added"] + b["eroded"]
-        removed = b["removed"] + b["deposited"]
-        return {
-            "added": added,
-            "removed": removed,
-            "stored": suspended,
-            "residual": added - removed - suspended,
-            "eroded": b["eroded"],
-            "deposited": b["deposited"],
-            "suspended": suspended,
-            "bed": b["bed"],
-        }
+        return sediment_budget(with_particles=b["added"], eroded=b["eroded"], at_outlets=b["removed"],
+                               deposited=b["deposited"], suspended=float(np.sum(self._store["sediment"])),
+                               bed=b["bed"])
 
     @property
     def morphology(self):
@@ -717,14 +587,12 @@ class ShallowWaterSPH(Checkpointed, Component):
         # each call starts from fresh pair lists, so that a run restarted from
         # save_state between calls continues bitwise
         self._forces.lists = None
-        self._zone_runoff = 0.0
+        self._record.start()
         with step_kept_on_failure(self, restore):
             self._share_depth()
             self._births(dt)
             self._lose_standing_water(dt)
             remaining = dt
-            flow = np.zeros(self._segments.shape[0])  # volume through each gauge line [m^3]
-            q = None  # discharges now [m^3/s]
             guard = EnergyGuard(ENERGY_GUARD)
             while remaining > 1e-12 * dt and len(self._store):
                 refined = self._refine()
@@ -734,30 +602,24 @@ class ShallowWaterSPH(Checkpointed, Component):
                 if not guard.started or refined:  # after the births (not a gain), or a split or merge
                     guard.restart(*self.energy())
                 sub = min(stable, remaining, self._sediment.bed_time_step(stable))
-                q = self._gauge_discharges() if q is None else q
+                self._record.before_substep(self._gauge_discharges)
                 source = self._step(sub)
                 guard.check(*self.energy(), source=source)
-                q_end = self._gauge_discharges()
-                flow += 0.5 * (q + q_end) * sub
-                q = q_end
+                self._record.after_substep(self._gauge_discharges(), sub)
                 remaining -= sub
             self._sediment.finish(dt, idle=max(remaining, 0.0))
             self._time = start + dt
             self._update_grid_fields()
             self._shared.remember()
-            n_user = self._gauge_lines.shape[0]
-            passed = self.runoff.passed - passed_before
-            self._hydrograph[0].append(self._time)
-            self._hydrograph[1].append((math.fsum(flow[n_user:]) + self._zone_runoff + passed) / dt)
-            self._hydrograph[2].append((self._removed + self.runoff.passed - out_before) / dt)
-            self._hydrograph[3].extend((flow[:n_user] / dt).tolist())
+            self._record.finish(self._time, dt, self.runoff.passed - passed_before,
+                                self._removed + self.runoff.passed - out_before)
 
     def _kept(self):
         """A function that puts the state of now back: particles, clock, budgets, bed, sediment, runoff,
         losses, hydrograph and refinement log (the forces stay those of the positions; the lists are rebuilt)."""
         saved = (self._store.copy(), self._time, self._removed, self._z_read.copy(), self._coef, self._kappa)
         forces_valid = self._forces.valid  # the store's forces are those of its positions: kept on a failure
-        n_hydrograph = len(self._hydrograph[0])
+        n_hydrograph = len(self._record)
         sed_saved = self._sediment.save()
         runoff_saved = self._runoff.get_state()
         losses_saved = self._losses.get_state()
@@ -771,8 +633,7 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._losses.set_state(losses_saved)
             self._shared.set_state(shared_saved)
             self._time, self._removed, self._z_read, self._coef, self._kappa = saved[1:]
-            for series, per_step in zip(self._hydrograph, (1, 1, 1, self._gauge_lines.shape[0])):
-                del series[n_hydrograph * per_step:]
+            self._record.trim(n_hydrograph)
             self._refinement_log = log_saved
             self._forces.valid = forces_valid  # no new force pass, which would re-sort the particles
             self._forces.lists = None
@@ -785,9 +646,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         at rest, at uniform random points of their node's cell."""
         nodes, volumes = self._runoff.step(dt)
         if "water__unit_flux_in" in self._grid.at_node:  # runoff reaching the cells behind the outlet gauge
-            into_zone = self._fence.zone.ravel()[self.runoff.target] & (self._node_kind.ravel() != WALL)
-            rate = self._grid.at_node["water__unit_flux_in"]
-            self._zone_runoff = float(np.sum(rate[into_zone])) * self._dx * self._dy * dt
+            self._record.runoff_into_zone(self._grid.at_node["water__unit_flux_in"], self.runoff.target,
+                                          self._node_kind, self._dx, self._dy, dt)
         if nodes.size:
             ox, oy = self.runoff.jitter(nodes, self._dx, self._dy)
             x = self._grid.x_of_node[nodes] + ox
@@ -841,16 +701,6 @@ class ShallowWaterSPH(Checkpointed, Component):
         return self._mannings.at_particles(st["x"], st["y"], (self._x0, self._y0, self._dx, self._dy, *self._shape),
                                            self._n_node)
 
-    def _friction(self, dt):
-        st = self._store
-        apply_friction(st["vx"], st["vy"], st["depth"], st["bx"], st["by"], self._n_manning, self._g, dt)
-
-    def _tangential(self):
-        st = self._store
-        return tangential_accelerations(
-            st["fx"], st["fy"], st["depth"], st["bx"], st["by"], st["bxx"], st["bxy"], st["byy"], self._g
-        )
-
     def _step(self, dt):
         """One RATTLE sub-step ``dt`` [s] on the bed (:mod:`landlab_sph.surface.motion`).
 
@@ -858,28 +708,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         by the forces (particles left at outlets, the bed moved).
         """
         st = self._store
-        # kick: v' = v(n) + dt/2 a_t(x(n)), tangent at x(n); then friction
-        ax, ay = self._tangential()
-        st["vx"] = st["vx"] + 0.5 * dt * ax
-        st["vy"] = st["vy"] + 0.5 * dt * ay
-        self._friction(0.5 * dt)
-        # drift onto the bed: x(n+1), the bed there and the half-step velocity
-        # (the chord) in its tangent plane
-        x_old, y_old = st["x"].copy(), st["y"].copy()
-        off_bed = drift_onto_bed(st["x"], st["y"], st["vx"], st["vy"], *(st[name] for name in GEOMETRY),
-                                 self._coef, self._x0, self._y0, self._dx, self._dy, dt)
-        if not (np.all(np.isfinite(st["x"])) and np.all(np.isfinite(st["y"]))):
-            raise FloatingPointError("non-finite particle position")
-        if off_bed:
-            raise FloatingPointError(f"the drift of {off_bed} particle(s) did not end on the bed")
-        # walls: bounced particles are reflected within the bed's tangent plane
-        bounced = np.flatnonzero(keep_out_of_walls(x_old, y_old, st["x"], st["y"], st["vx"], st["vy"],
-                                                   self._node_kind, self._x0, self._y0, self._dx, self._dy,
-                                                   self._coef, dt, self._g))
-        if bounced.size:
-            geom = sample_bed(st["x"][bounced], st["y"][bounced], self._coef, self._x0, self._y0, self._dx, self._dy)
-            for name, a in zip(GEOMETRY, geom):
-                st[name][bounced] = a
+        half_kick(st, self._n_manning, self._g, dt)  # v(n+1/2), tangent at x(n)
+        drift_within_walls(st, self._coef, self._node_kind, self._x0, self._y0, self._dx, self._dy, dt, self._g)
         n_before = len(st)
         self._remove_at_outlets()
         moved = self._sediment.bed_due
@@ -887,11 +717,7 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._move_bed()
         # forces at the new positions (viscosity with the half-step velocity)
         self._compute_forces(sample=moved)
-        # kick: v(n+1) = v(n+1/2) + dt/2 a_t(x(n+1)), then friction
-        ax, ay = self._tangential()
-        st["vx"] = st["vx"] + 0.5 * dt * ax
-        st["vy"] = st["vy"] + 0.5 * dt * ay
-        self._friction(0.5 * dt)
+        half_kick(st, self._n_manning, self._g, dt)  # v(n+1), tangent at x(n+1)
         if not (np.all(np.isfinite(st["vx"])) and np.all(np.isfinite(st["vy"]))):
             raise FloatingPointError("non-finite particle velocity")
         self._sediment.substep(st, *self._forces.pairs, self._n_manning, self._g, self._kind, dt)
@@ -957,12 +783,8 @@ class ShallowWaterSPH(Checkpointed, Component):
         self._ensure_forces()
         nodes = np.flatnonzero(self._node_kind.ravel() == OPEN)
         xy = np.column_stack([grid.x_of_node[nodes], grid.y_of_node[nodes]])
-        dn, ux, uy = self._forces.cell_means(self._store, xy, self._dx, self._dy)
-        d = np.zeros(grid.number_of_nodes)
-        ux_all = np.zeros_like(d)
-        uy_all = np.zeros_like(d)
-        d[nodes], ux_all[nodes], uy_all[nodes] = dn, ux, uy
-        ux, uy = ux_all, uy_all
+        d, ux, uy = (np.zeros(grid.number_of_nodes) for _ in range(3))
+        d[nodes], ux[nodes], uy[nodes] = self._forces.cell_means(self._store, xy, self._dx, self._dy)
         depth[:] = d
         speed[:] = np.hypot(ux, uy)
         discharge[:] = d * speed * self._dx
