@@ -6,6 +6,8 @@ conserves volume, momentum and grain volume to round-off; a lake at rest
 stays at rest through splits and merges; budgets close and restarts are exact.
 """
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -308,7 +310,9 @@ def test_refinement_restart_is_bitwise():
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "state.nc")
         sph.save_state(path)
-        other = ShallowWaterSPH.from_state(sph.grid, path)
+        # a grid of its own, as in a new process: two components on one grid share its
+        # surface_water__depth, and each would take the other's writes for another's changes
+        other = ShallowWaterSPH.from_state(copy.deepcopy(sph.grid), path)
     assert other.refinement_log == sph.refinement_log
     sph.run_one_step(0.5)
     other.run_one_step(0.5)
