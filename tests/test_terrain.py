@@ -177,3 +177,33 @@ def test_no_overshoot_at_a_cliff():
     b = sample_bed(px, np.full_like(px, 1.5), coef, 0.0, 0.0, 1.0, 1.0)[0]
     assert b.max() <= 10.0 + 1e-12 and b.min() >= -1e-12
     assert np.all(np.diff(b) <= 1e-12)  # monotone down the cliff
+
+
+def test_curvature_bound_is_the_largest_hessian_norm_on_the_patch_lattices():
+    """curvature_bound's separable evaluation against the Hessian of bed_at at every point of each
+    patch's 5 x 5 lattice, maximised over the patch and its eight neighbours (brute force)."""
+    from landlab_sph.surface.terrain import bed_at, curvature_bound
+
+    rng = np.random.default_rng(5)
+    z = raster(lambda x, y: np.sin(1.3 * x) * np.cos(0.9 * y) + 0.2 * x * y) + 0.05 * rng.random((NY, NX))
+    coef = bicubic_coefficients(z, DX, DY)
+    ny, nx = coef.shape[:2]
+    own = np.zeros((ny, nx))
+    for j in range(ny):
+        for i in range(nx):
+            for s in np.linspace(0.0, 1.0, 5):
+                for t in np.linspace(0.0, 1.0, 5):
+                    # a point inside patch (j, i); its edges from the inside (the Hessian jumps there)
+                    x = X0 + DX * (i + np.clip(s, 1e-9, 1.0 - 1e-9))
+                    y = Y0 + DY * (j + np.clip(t, 1e-9, 1.0 - 1e-9))
+                    _, _, _, bxx, bxy, byy = bed_at(x, y, coef, X0, Y0, DX, DY)
+                    own[j, i] = max(own[j, i], 0.5 * abs(bxx + byy) + np.sqrt(0.25 * (bxx - byy) ** 2 + bxy**2))
+    expected = np.zeros_like(own)
+    for j in range(ny):
+        for i in range(nx):
+            expected[j, i] = own[max(j - 1, 0):j + 2, max(i - 1, 0):i + 2].max()
+    got = curvature_bound(coef, DX, DY)
+    np.testing.assert_allclose(got, expected, rtol=1e-6, atol=0)  # the 1e-9 shift
+    assert got.min() > 0.0
+    plane = bicubic_coefficients(raster(lambda x, y: 1.0 + 0.3 * x - 0.2 * y), DX, DY)
+    assert np.abs(curvature_bound(plane, DX, DY)).max() < 1e-12

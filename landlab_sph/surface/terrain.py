@@ -296,17 +296,47 @@ def curvature_bound(coef, dx, dy):
     sampled exactly). A particle that moves less than one node spacing in a
     sub-step stays within the nine patches, so that the bound holds along
     its whole path; a flat or planar bed gives 0.
+
+    The lattice values are those of :func:`bed_at` (to round-off), evaluated
+    separably: each second derivative of a patch is a polynomial
+    :math:`\sum_{pq} A_{pq} s^p t^q`, summed first over p at the lattice's five
+    s, then over q at its five t (about 20 times fewer operations than
+    evaluating the patch at each point: the bound is re-computed at every re-fit
+    of an eroding bed).
     """
     ny, nx = coef.shape[0], coef.shape[1]
-    own = np.zeros((ny, nx))
     m = _CURVATURE_SAMPLES
+    power = np.empty((m, 4))  # lattice coordinate ** p
+    for a in range(m):
+        u = a / (m - 1)
+        power[a, 0] = 1.0
+        for p in range(1, 4):
+            power[a, p] = power[a, p - 1] * u
+    sxx, sxy, syy = 1.0 / (dx * dx), 1.0 / (dx * dy), 1.0 / (dy * dy)
+    hxx = np.empty((m, 4))  # sum over p of b_ss's coefficients times s^p, per lattice s and power of t
+    hxy = np.empty((m, 3))
+    hyy = np.empty((m, 2))
+    own = np.zeros((ny, nx))
     for j in range(ny):
         for i in range(nx):
+            c = coef[j, i]
+            for a in range(m):
+                for q in range(4):  # b_ss = sum_{p>=2} p (p-1) c[p, q] s^(p-2) t^q
+                    hxx[a, q] = (2.0 * c[2, q] + 6.0 * c[3, q] * power[a, 1]) * sxx
+                for q in range(3):  # b_st = sum_{p,q>=1} p q c[p, q] s^(p-1) t^(q-1)
+                    hxy[a, q] = (q + 1.0) * (c[1, q + 1] + 2.0 * c[2, q + 1] * power[a, 1]
+                                             + 3.0 * c[3, q + 1] * power[a, 2]) * sxy
+                for q in range(2):  # b_tt = sum_{q>=2} q (q-1) c[p, q] s^p t^(q-2)
+                    acc = 0.0
+                    for p in range(4):
+                        acc += c[p, q + 2] * power[a, p]
+                    hyy[a, q] = (2.0 + 4.0 * q) * acc * syy
             worst = 0.0
             for a in range(m):
                 for b in range(m):
-                    g = _patch_geometry(coef[j, i], a / (m - 1), b / (m - 1), dx, dy)
-                    bxx, bxy, byy = g[3], g[4], g[5]
+                    bxx = hxx[a, 0] + hxx[a, 1] * power[b, 1] + hxx[a, 2] * power[b, 2] + hxx[a, 3] * power[b, 3]
+                    bxy = hxy[a, 0] + hxy[a, 1] * power[b, 1] + hxy[a, 2] * power[b, 2]
+                    byy = hyy[a, 0] + hyy[a, 1] * power[b, 1]
                     norm = 0.5 * abs(bxx + byy) + math.sqrt(0.25 * (bxx - byy) ** 2 + bxy * bxy)
                     worst = max(worst, norm)
             own[j, i] = worst
