@@ -31,11 +31,74 @@ import math
 
 import numpy as np
 
-from landlab_sph.engine._numba import jit, pjit, prange
-from landlab_sph.engine.kernels import SUPPORT, kernel_w
+from landlab_sph.engine._numba import jit, jit_inline, pjit, prange
+from landlab_sph.engine.kernels import CUBIC, SUPPORT, WENDLAND, kernel_w
 from landlab_sph.engine.nodes import cell_of as _node
 
 __all__ = ["footprint", "share", "kept_fraction", "share_limited", "node_mean"]
+
+
+@jit_inline
+def _particle_footprint(i, x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind, nearest, floor, box, first, node,
+                        weight, kernel):
+    """Particle i's entries of :func:`footprint` from ``first[i]``; returns their end.
+
+    The kernel is evaluated at unit smoothing length, :math:`W(r, \\ell) = \\ell^{-2} W(r/\\ell, 1)`,
+    and only at nodes inside the support (squared distances first): the box of the support
+    holds about 4/pi as many nodes as the disc."""
+    ell = max(h[i], floor)
+    inv = 1.0 / ell
+    scale = inv * inv
+    reach2 = (SUPPORT * ell) ** 2
+    k = first[i]
+    if nearest:  # the node under the particle, if open, is the nearest open node
+        ii, jj = _node(x[i], y[i], x0, y0, dx, dy)
+        if 0 <= ii < nx and 0 <= jj < ny and open_node[jj * nx + ii]:
+            node[k] = jj * nx + ii
+            r = math.hypot(x[i] - (x0 + ii * dx), y[i] - (y0 + jj * dy))
+            kernel[k] = kernel_w(kind, r * inv, 1.0, 2) * scale
+            weight[k] = 1.0
+            return k + 1
+    total = 0.0
+    closest = np.inf
+    for jj in range(box[i, 2], box[i, 3] + 1):
+        ry = y[i] - (y0 + jj * dy)
+        ry2 = ry * ry
+        for ii in range(box[i, 0], box[i, 1] + 1):
+            rx = x[i] - (x0 + ii * dx)
+            r2 = rx * rx + ry2
+            if r2 >= reach2:
+                continue
+            m = jj * nx + ii
+            if not open_node[m]:
+                continue
+            r = math.sqrt(r2)
+            w = kernel_w(kind, r * inv, 1.0, 2) * scale
+            if w <= 0.0:
+                continue
+            if not nearest:
+                node[k] = m
+                kernel[k] = w
+                total += w
+                k += 1
+            elif r < closest:  # the one entry is the closest so far
+                closest = r
+                node[k] = m
+                kernel[k] = w
+                total = w
+    if nearest and total > 0.0:
+        weight[k] = 1.0
+        k += 1
+    if total == 0.0:  # no open node in reach (a particle against walls): the nearest
+        ii, jj = _node(x[i], y[i], x0, y0, dx, dy)
+        node[k] = min(max(jj, 0), ny - 1) * nx + min(max(ii, 0), nx - 1)
+        kernel[k] = 1e-300  # counts in node means only where nothing else reaches
+        weight[k] = 1.0
+        k += 1
+    elif not nearest:
+        for p in range(first[i], k):
+            weight[p] = kernel[p] / total
+    return k
 
 
 @pjit
@@ -90,51 +153,13 @@ def footprint(x, y, h, open_node, x0, y0, dx, dy, nx, ny, kind, nearest=False):
     weight = np.empty(size)
     kernel = np.empty(size)
     for i in prange(n):  # each particle writes only its own slots
-        ell = max(h[i], floor)
-        k = first[i]
-        if nearest:  # the node under the particle, if open, is the nearest open node
-            ii, jj = _node(x[i], y[i], x0, y0, dx, dy)
-            if 0 <= ii < nx and 0 <= jj < ny and open_node[jj * nx + ii]:
-                node[k] = jj * nx + ii
-                r = math.hypot(x[i] - (x0 + ii * dx), y[i] - (y0 + jj * dy))
-                kernel[k] = kernel_w(kind, r, ell, 2)
-                weight[k] = 1.0
-                end[i] = k + 1
-                continue
-        total = 0.0
-        closest = np.inf
-        for jj in range(box[i, 2], box[i, 3] + 1):
-            for ii in range(box[i, 0], box[i, 1] + 1):
-                m = jj * nx + ii
-                if not open_node[m]:
-                    continue
-                r = math.hypot(x[i] - (x0 + ii * dx), y[i] - (y0 + jj * dy))
-                w = kernel_w(kind, r, ell, 2)
-                if w <= 0.0:
-                    continue
-                if not nearest:
-                    node[k] = m
-                    kernel[k] = w
-                    total += w
-                    k += 1
-                elif r < closest:  # the one entry is the closest so far
-                    closest = r
-                    node[k] = m
-                    kernel[k] = w
-                    total = w
-        if nearest and total > 0.0:
-            weight[k] = 1.0
-            k += 1
-        if total == 0.0:  # no open node in reach (a particle against walls): the nearest
-            ii, jj = _node(x[i], y[i], x0, y0, dx, dy)
-            node[k] = min(max(jj, 0), ny - 1) * nx + min(max(ii, 0), nx - 1)
-            kernel[k] = 1e-300  # counts in node means only where nothing else reaches
-            weight[k] = 1.0
-            k += 1
-        elif not nearest:
-            for p in range(first[i], k):
-                weight[p] = kernel[p] / total
-        end[i] = k
+        # one call per kernel, each with a constant code (see landlab_sph.engine._numba.jit_inline)
+        if kind == WENDLAND:
+            end[i] = _particle_footprint(i, x, y, h, open_node, x0, y0, dx, dy, nx, ny, WENDLAND, nearest, floor,
+                                         box, first, node, weight, kernel)
+        else:
+            end[i] = _particle_footprint(i, x, y, h, open_node, x0, y0, dx, dy, nx, ny, CUBIC, nearest, floor,
+                                         box, first, node, weight, kernel)
     return first, end, node, weight, kernel
 
 
