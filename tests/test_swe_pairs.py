@@ -182,3 +182,29 @@ def test_pair_table_matches_its_definition():
     assert lists.gslots.size > 0 and np.any(lists.flip_of_slot == 3)  # ghosts, corner ones too
     for k, name in enumerate(PAIR_DATA):
         np.testing.assert_allclose(data[:, k], ref[name], rtol=1e-14, atol=0, err_msg=name)
+
+
+def test_caps_give_thin_water_room_and_isolated_water_the_maximum():
+    """The caps of new lists (SurfaceForces.caps): room for 8 passes of the last growth of h, at
+    least 5 %; 1.5 h where h is over a third of h_max (thin water, whose h jumps when a neighbour
+    moves off); h_max itself once 1.5 x the cap reaches it. Isolated particles (d h^2 constant:
+    no consistent h) then go to h_max in their first pass and keep their lists after it."""
+    grid = closed_box((40, 40), 1.0, (0.0, 0.0), lambda x, y: 0.0 * x)
+    sph = ShallowWaterSPH(grid, mannings_n=0.02, particle_spacing=1.0)
+    x, y = lattice(5.0, 35.0, 5.0, 35.0, 10.0)  # 9 particles 10 m apart
+    sph.add_particles(x, y, 1e-3)
+    forces = sph._forces
+    h_max = forces._h_max
+    st = sph._store
+    h = np.array([0.1, 0.2, 0.3, 0.34, 0.44, 0.45, 0.67, 0.9, 1.0]) * h_max
+    st["h_growth"] = [0.0, 0.02, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    expected = np.array([1.05 * h[0], 1.16 * h[1], 1.05 * h[2], 1.5 * h[3], 1.5 * h[4], h_max, h_max, h_max,
+                         h_max])  # 1.5 x 1.5 x 0.45 > 1
+    np.testing.assert_allclose(forces.caps(st, h), expected, rtol=1e-15)
+    st["h_growth"] = 0.0
+    sph.run_one_step(0.1)  # one sub-step: two force passes
+    np.testing.assert_array_equal(st["h"], h_max)
+    before = dict(forces.counts)
+    sph.run_one_step(0.1)
+    counts = {k: forces.counts[k] - before[k] for k in before}
+    assert counts == {"passes": 1, "particle_passes": 9, "searches": 1, "capped": 0}

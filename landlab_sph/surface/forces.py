@@ -37,6 +37,14 @@ of its support radius (a fast particle's lists reach 1.5 times as far)."""
 _CAP_ROOM = 1.05
 """Least room of a smoothing-length cap over the particle's h at the build."""
 
+_CAPPED_ROOM = 1.5
+"""Room of a new cap over the h of a particle whose h reached the old one."""
+
+_THIN = 1.0 / 3.0
+"""Particles whose h is over this fraction of the global maximum (water thinner than
+(4/3)^2 of the seeding lattice's at the default maximum) have few neighbours and an h that
+jumps by 10-30 % when one of them moves off: their caps get room :data:`_CAPPED_ROOM`."""
+
 _CAP_STEPS = 8
 """Pair lists are built with room for this many force passes of each
 particle's last relative change of h (at least 5 %): thin particles with few
@@ -83,6 +91,11 @@ class SurfaceForces:
         lists' function that extends a particle column to the ghosts.
     pairs : tuple or None
         ``(pairs, slots, n_sorted)`` of the last pass, for the sediment pass.
+    counts : dict
+        Work done so far: ``passes`` (force passes), ``particle_passes`` (their
+        particles, summed), ``searches`` (pair-list builds), ``capped`` (passes
+        in which some h reached its lists' limit, and so searched again) -- for
+        the benchmarks and tests.
     """
 
     def __init__(self, *, smoothing_factor, kernel, max_smoothing_length, skin, steps, alpha, g, walls, stable_step,
@@ -96,6 +109,7 @@ class SurfaceForces:
         self._buffer = None  # the lists' storage, reused by the next build (its contents never matter)
         self.sorted = None
         self.pairs = None
+        self.counts = dict.fromkeys(("passes", "particle_passes", "searches", "capped"), 0)
 
     def remove(self, gone, ids):
         """Particles ``gone`` (bool, over the store of ``ids``) leave: the lists follow them or are dropped."""
@@ -107,7 +121,13 @@ class SurfaceForces:
         """Caps of h [m] for new pair lists: room for :data:`_CAP_STEPS` more
         force passes at each particle's last relative change of h, at least 5 %."""
         room = np.maximum(_CAP_ROOM, 1.0 + _CAP_STEPS * np.abs(store["h_growth"]))
-        return np.minimum(room * h, self._h_max)
+        room[h >= _THIN * self._h_max] = np.maximum(room[h >= _THIN * self._h_max], _CAPPED_ROOM)
+        return self._snap(room * h)
+
+    def _snap(self, h_cap):
+        """Caps within :data:`_CAPPED_ROOM` of the global maximum get the maximum: thin water
+        sits there, and a pass whose h passes its cap searches again."""
+        return np.where(_CAPPED_ROOM * h_cap >= self._h_max, self._h_max, h_cap)
 
     def allowances(self, store, h_cap):
         """How far each particle may move before new pair lists must be rebuilt [m]:
@@ -147,6 +167,7 @@ class SurfaceForces:
                 lists = SurfacePairs(st["x"], st["y"], h_cap, self.allowances(st, h_cap), st["volume"], st.ids,
                                      self._walls, buffer)
                 buffer = self._buffer = lists.buffer
+                self.counts["searches"] += 1
                 st.reorder(lists.real)  # real particles in cell order (locality); ghosts follow
                 guess = guess[lists.real]
                 limit = lists.limits(st.ids, st["x"], st["y"])
@@ -159,11 +180,14 @@ class SurfaceForces:
             capped = (h >= limit) & (limit < self._h_max)
             if not capped.any():
                 break
+            self.counts["capped"] += h_cap is None  # once per pass
             # rebuild: the capped get 1.5 times their h now, the others room from their h now
             h_cap = self.caps(st, h)
-            h_cap[capped] = np.minimum(1.5 * h[capped], self._h_max)
+            h_cap[capped] = self._snap(_CAPPED_ROOM * h[capped])
             lists = None
         self.lists = lists
+        self.counts["passes"] += 1
+        self.counts["particle_passes"] += len(st)
         st["h_growth"] = h / st["h"] - 1.0
         st["h"], st["depth"], st["omega"] = h, d, om
         if sample:
