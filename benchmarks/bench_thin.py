@@ -18,7 +18,7 @@ Scenes (1 thread):
   spacing of two nodes; minutes ``--vc-window`` (20-30) of the storm timed.
 * ``vc-local``: the same catchment at 10 m nodes in local mode (runoff born
   where it falls) with 0.1 m^3 particles (a 1 mm sheet on 100 m^2 cells):
-  minutes 10-15 timed (the first particles are born at 5.6 min).
+  minutes 6-8 timed (16,000 particles are born at 5.6 min, one per cell).
 * ``landscape``: the scene of ``bench_landscape.py`` (``--shape``, 50 x 50),
   storms 2 to the last of ``--years`` (300) timed.
 
@@ -70,7 +70,7 @@ def v_catchment(dx, local):
 
 def scene_vc(local, args):
     sph = v_catchment(10.0 if local else args.vc_dx, local)
-    start, end = (10.0, 15.0) if local else args.vc_window
+    start, end = (6.0, 8.0) if local else args.vc_window
     for _ in range(int(round(start * 60 / COUPLING))):
         sph.run_one_step(COUPLING)
     return sph, *_window(sph, int(round((end - start) * 60 / COUPLING)), COUPLING)
