@@ -43,6 +43,7 @@ _PARTICLE_FIELDS = {
     "omega": np.float64,
     "fx": np.float64,  # pair force (covector) at the current position
     "fy": np.float64,
+    "approach": np.float64,  # fastest pair approach max_j |mu_ij| in the last force pass [m/s]
     "b": np.float64,
     "bx": np.float64,
     "by": np.float64,
@@ -545,8 +546,8 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         st = self._store
         kappa = curvature_at(st["x"], st["y"], self._kappa, self._x0, self._y0, self._dx, self._dy)
         return stable_time_step(
-            st["h"], st["depth"], st["vx"], st["vy"], ax, ay, st["bx"], st["by"], kappa, self._g, self._cfl,
-            self._alpha, min(self._dx, self._dy),
+            st["h"], st["depth"], st["vx"], st["vy"], st["approach"], ax, ay, st["bx"], st["by"], kappa, self._g,
+            self._cfl, self._alpha, min(self._dx, self._dy),
         )
 
     def run_one_step(self, dt):

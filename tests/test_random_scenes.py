@@ -216,14 +216,7 @@ def run_scene(scene):
 
 
 # ------------------------------------------------------------------------------------ the cases
-KNOWN_2D = {
-    127: "an unresolved close encounter in inviscid rain-fed water in a pit (two particles meet within a "
-         "sub-step: h falls to 0.044 m, the pair force grows 100-fold): +73 % of the energy in motion in one "
-         "sub-step, which the energy guard stops (passed before the guard, from a different trajectory)",
-    74: "mirror ghosts at the end of a finite wall (a convex corner, here one NODATA node beside the top "
-        "edge) give asymmetric ghost pairs: frictionless water on a flat bed gains 25 % in a step; see "
-        "test_energy_at_a_convex_wall_corner",
-}
+KNOWN_2D = {}
 """Battery seeds that fail on a known defect, with the defect (strict xfail: each must fail until fixed)."""
 
 FAST_2D = range(0, 24)
@@ -320,11 +313,6 @@ def test_energy_beside_a_straight_interior_wall():
     assert _largest_energy_ratio(sph) <= 1.0 + 0.5 * sph._cfl**2
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "mirror ghosts at a convex wall corner: a ghost of particle Q across a face that ends inside the water is "
-    "a neighbour of particles beside the face's end, which have no ghost across that face, so the pair forces "
-    "are not symmetric (no reaction) and do work; E/E0 reaches 1.47 in 3 s (1.0003 with a straight wall, "
-    "1.003 with the ghosts switched off)"))
 def test_energy_at_a_convex_wall_corner():
     """One CLOSED node (a NODATA hole) in a flat frictionless box: the dam-break
     strip's energy must stay within the integrator's bound, as beside a straight wall."""

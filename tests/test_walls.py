@@ -67,3 +67,39 @@ def test_the_clearance_shortcut_gives_the_same_ghosts_as_the_full_search():
     assert fast[0].size > 100
     for a, b in zip(fast, full):
         np.testing.assert_array_equal(a, b)
+
+
+def test_ghost_pairs_are_mutual_at_a_convex_wall_corner():
+    """A ghost T(q) of particle q is in the sums of particle p only if the ghost
+    T^-1(p) of p is in q's: the pair p-T(q) and q-T^-1(p) are then one
+    interaction (same distance, same mirror axes), whose forces have their
+    reaction. One CLOSED node inside a flat box: particles beside the end of
+    its faces have no image across them, and (unfiltered) saw the images of
+    those that have, which did work (E/E0 1.47 in 3 s)."""
+    from landlab_sph.engine.kernels import SUPPORT
+
+    grid = closed_box((7, 12), 1.0, (0.0, 0.0), lambda x, y: 0.0 * x)
+    grid.status_at_node[4 * 12 + 6] = grid.BC_NODE_IS_CLOSED
+    sph = ShallowWaterSPH(grid, mannings_n=0.0, particle_spacing=0.5, artificial_viscosity=0.0)
+    x, y = lattice(3.75, 8.25, 2.75, 3.25, 0.5)
+    sph.add_particles(x, y, 0.2 * 0.25)
+    sph.run_one_step(0.3)
+    sph.calc_time_step()  # a force pass at the current positions
+    lists, h = sph._forces.lists, sph._store["h"]
+    first, count, nbr = lists.pairs
+    spos, src, flip = lists.search[0], lists.row_of_slot, lists.flip_of_slot
+    ghost = np.ones(spos.shape[0], dtype=bool)
+    ghost[lists.slots] = False
+    pairs = {}
+    for p in range(first.size):
+        for s in nbr[first[p]:first[p] + count[p]]:
+            if not ghost[s] or src[s] == p:
+                continue
+            r = float(np.hypot(*(spos[lists.slots[p]] - spos[s])))
+            if r < SUPPORT * max(h[p], h[src[s]]):
+                pairs.setdefault((p, int(src[s]), int(flip[s])), []).append(r)
+    assert any(f == 2 for _, _, f in pairs)  # images across the closed node's lower face
+    for (p, q, f), rs in pairs.items():
+        back = pairs.get((q, p, f), [])
+        for r in rs:
+            assert any(abs(r - b) <= 1e-12 for b in back), f"pair {p}-ghost({q}) (flip {f}) has no reaction"

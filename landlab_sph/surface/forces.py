@@ -173,8 +173,8 @@ class SurfaceForces:
 
         data = pair_table(lists.row_of_slot, lists.flip_of_slot, spos, lists.volume, h, st["vx"], st["vy"], om, d,
                           st["bx"], st["by"], self._g)
-        fx, fy = pair_forces(*lists.pairs, lists.slots, data, self._alpha, self._kind)
-        st["fx"], st["fy"] = fx, fy
+        fx, fy, approach = pair_forces(*lists.pairs, lists.slots, data, self._alpha, self._kind)
+        st["fx"], st["fy"], st["approach"] = fx, fy, approach
         self.sorted = (lists.search, lists.volume, data[:, 5].copy(), lists.combined)
         self.pairs = (lists.pairs, lists.slots, lists.n_sorted)  # for the sediment pass
         self.valid = True

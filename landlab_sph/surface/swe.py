@@ -228,7 +228,7 @@ def pair_table(row_of_slot, flip_of_slot, spos, volume, h, vx, vy, omega, depth,
 
 @jit_inline
 def _row_forces(k, first, count, nbr, rows, data, alpha, kind):
-    """Pair force of row k of :func:`pair_forces`: ``(fx, fy)``."""
+    """Pair force of row k of :func:`pair_forces` and its fastest approach: ``(fx, fy, approach)``."""
     i = rows[k]
     xi = data[i, 0]
     yi = data[i, 1]
@@ -241,6 +241,7 @@ def _row_forces(k, first, count, nbr, rows, data, alpha, kind):
     di = data[i, 9]
     sx = 0.0
     sy = 0.0
+    mu_min = 0.0
     for p in range(first[k], first[k] + count[k]):
         j = nbr[p]
         ddx = xi - data[j, 0]
@@ -254,21 +255,22 @@ def _row_forces(k, first, count, nbr, rows, data, alpha, kind):
         mu = hb * min(vr, 0.0) / (r2 + 0.01 * hb * hb)
         f_hb = kernel_f(kind, r * inv_hb, 1.0, 2) * (inv_hb * inv_hb) * (inv_hb * inv_hb)
         c -= alpha * (ci + data[j, 8]) * mu / (di + data[j, 9]) * f_hb
+        mu_min = min(mu_min, mu if f_hb != 0.0 else 0.0)  # pairs within the support of h-bar
         vj = data[j, 4]
         sx -= vj * c * ddx
         sy -= vj * c * ddy
-    return sx, sy
+    return sx, sy, -mu_min
 
 
 @pjit
 def _forces_rows(first, count, nbr, rows, data, alpha, kind):
     m = rows.shape[0]
-    out = np.empty((2, m))
+    out = np.empty((3, m))
     for k in prange(m):
         if kind == WENDLAND:  # a constant code per call, as in _solve_first
-            out[0, k], out[1, k] = _row_forces(k, first, count, nbr, rows, data, alpha, WENDLAND)
+            out[0, k], out[1, k], out[2, k] = _row_forces(k, first, count, nbr, rows, data, alpha, WENDLAND)
         else:
-            out[0, k], out[1, k] = _row_forces(k, first, count, nbr, rows, data, alpha, CUBIC)
+            out[0, k], out[1, k], out[2, k] = _row_forces(k, first, count, nbr, rows, data, alpha, CUBIC)
     return out
 
 
@@ -293,9 +295,13 @@ def pair_forces(first, count, nbr, rows, data, alpha, kind):
     exactly 0, and receding pairs have :math:`\mu = 0`. On the 100k-particle
     dam break this costs 4.9 ns per listed pair against 9.2 ns for skipping
     them (mispredicted branches; 1 thread).
+
+    Returns ``(fx, fy, approach)``: with the force, each row's fastest pair
+    approach :math:`\max_j (-\mu_{ij})` [m/s] over the pairs within the
+    support of :math:`\bar h` (whatever ``alpha``), for :func:`stable_time_step`.
     """
     out = _forces_rows(first, count, nbr, rows, data, alpha, kind)
-    return out[0], out[1]
+    return out[0], out[1], out[2]
 
 
 @jit
@@ -423,10 +429,16 @@ def energy(vol, vx, vy, b, bx, by, depth, g):
 
 
 @pjit
-def stable_time_step(h, depth, vx, vy, ax, ay, bx, by, kappa, g, cfl, alpha, cell):
+def stable_time_step(h, depth, vx, vy, approach, ax, ay, bx, by, kappa, g, cfl, alpha, cell):
     r"""Largest stable step [s]: the minimum over particles of
-    :math:`\mathrm{CFL}\, h / (c + |v| + \alpha c)` (waves, advection and
-    viscosity), :math:`\mathrm{CFL}\sqrt{\ell/|a|}` (forces, with
+    :math:`\mathrm{CFL}\, h / (c + |v| + \alpha c + \max_j |\mu_{ij}|)` (waves,
+    advection, viscosity and the closing of pairs: ``approach``, the
+    :math:`\max_j |\mu_{ij}|` of :func:`pair_forces` [m/s], the viscous term of
+    the standard SPH step criterion with beta = 1 (Monaghan 1992), taken whatever alpha: a pair at
+    :math:`r \gg 0.1 \bar h` then closes by at most CFL r per step, so that
+    two particles cannot meet within a sub-step, where the depth of the one
+    with the smaller h and its pair force would grow many-fold unresolved),
+    :math:`\mathrm{CFL}\sqrt{\ell/|a|}` (forces, with
     :math:`\ell = \min(h, \Delta x)`), :math:`\mathrm{CFL}\, \Delta x / |v|`
     (a particle moves less than the grid spacing ``cell``, so that it stays
     within the patches of its curvature bound) and the bed's curvature,
@@ -443,7 +455,7 @@ def stable_time_step(h, depth, vx, vy, ax, ay, bx, by, kappa, g, cfl, alpha, cel
         j2 = 1.0 + bx[i] * bx[i] + by[i] * by[i]
         c = math.sqrt(g * depth[i] / j2)
         speed = math.sqrt(vx[i] * vx[i] + vy[i] * vy[i])
-        dt = cfl * h[i] / (c * (1.0 + alpha) + speed + 1e-300)
+        dt = cfl * h[i] / (c * (1.0 + alpha) + speed + approach[i] + 1e-300)
         acc = math.sqrt(ax[i] * ax[i] + ay[i] * ay[i])
         if acc > 0.0:
             dt = min(dt, cfl * math.sqrt(min(h[i], cell) / acc))

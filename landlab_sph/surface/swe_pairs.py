@@ -44,7 +44,7 @@ import numpy as np
 from landlab_sph.engine._numba import jit, pjit, prange
 from landlab_sph.engine.kernels import SUPPORT
 from landlab_sph.engine.pairlist import build_search, query_pairs
-from landlab_sph.surface.walls import mirror_ghosts
+from landlab_sph.surface.walls import ghost_transforms, inverse_key, mirror_ghosts
 
 __all__ = ["SurfacePairs", "motion_allowance"]
 
@@ -80,6 +80,35 @@ def _limits(x, y, x0, y0, allowance, reach, out):
             return False
         out[k] = (reach[k] - math.sqrt(d2)) / SUPPORT
     return True
+
+
+@pjit
+def _keep_mutual_ghost_pairs(first, count, nbr, ghost_of_slot, kx, ky, flip, own_first, own):
+    """Drop from each row's list (in place: ``nbr`` compacted, ``count``
+    shortened) the ghosts T(q) whose inverse map the row's particle has no
+    ghost of (see :class:`SurfacePairs`). ``ghost_of_slot``: the ghost index of
+    each sorted slot (-1: a real particle); ``kx, ky, flip``: each ghost's map
+    (:func:`landlab_sph.surface.walls.ghost_transforms`); ``own[own_first[k]:
+    own_first[k + 1]]``: the ghosts of row k."""
+    for k in prange(first.shape[0]):
+        w = first[k]
+        for p in range(first[k], first[k] + count[k]):
+            j = nbr[p]
+            g = ghost_of_slot[j]
+            keep = g < 0
+            if not keep:
+                f = flip[g]
+                ikx = inverse_key(kx[g], f & 1)
+                iky = inverse_key(ky[g], f & 2)
+                for q in range(own_first[k], own_first[k + 1]):
+                    o = own[q]
+                    if flip[o] == f and kx[o] == ikx and ky[o] == iky:
+                        keep = True
+                        break
+            if keep:
+                nbr[w] = j
+                w += 1
+        count[k] = w - first[k]
 
 
 @pjit
@@ -162,7 +191,6 @@ class SurfacePairs:
         real = order[slots]
         first, count, nbr, self.buffer = query_pairs(search, search[0][slots], all_radius[real],
                                                      all_allowance[real], buffer, storage=True)
-        self.pairs = (first, count, nbr)
         self.real = real
         self.slots = slots
         self.search = search
@@ -174,6 +202,15 @@ class SurfacePairs:
         ghost = order[self.gslots] - n
         self.gsrc = rank[gsrc[ghost]]
         self.gflip = gflip[ghost]
+        if ghost.size:  # only mutual ghost pairs (see the class's docstring)
+            kx, ky = ghost_transforms(x, y, gx, gy, gsrc, gflip, *walls[1:5])
+            ghost_of_slot = np.full(order.size, -1, dtype=np.int64)
+            ghost_of_slot[self.gslots] = np.arange(ghost.size)
+            own = np.argsort(self.gsrc, kind="stable")
+            own_first = np.searchsorted(self.gsrc[own], np.arange(n + 1))
+            _keep_mutual_ghost_pairs(first, count, nbr, ghost_of_slot, kx[ghost], ky[ghost], self.gflip, own_first,
+                                     own)
+        self.pairs = (first, count, nbr)
         self._g0 = search[0][self.gslots].copy()
         self._x0 = x[real].copy()
         self._y0 = y[real].copy()

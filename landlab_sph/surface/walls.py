@@ -40,11 +40,13 @@ from landlab_sph.surface.terrain import bed_at
 
 __all__ = [
     "mirror_ghosts",
+    "ghost_transforms",
     "wall_clearance",
     "keep_out_of_walls",
     "reflect_velocity",
     "node_kind_at",
     "node_kinds_at",
+    "inverse_key",
 ]
 
 
@@ -172,6 +174,46 @@ def mirror_ghosts(x, y, radius, kind, x0, y0, dx, dy, clearance=None):
     if clearance is None:
         clearance = wall_clearance(kind)
     return _mirror_ghosts(x, y, radius, kind, clearance, x0, y0, dx, dy)
+
+
+@pjit
+def ghost_transforms(x, y, gx, gy, src, flip, x0, y0, dx, dy):
+    r"""The isometry that makes each ghost from its source, as integers [half cells].
+
+    A ghost's coordinate along an axis is either its source's reflected across
+    a mirror line c (the axis's bit in ``flip`` set: a wall face, or at a
+    narrow channel the image of one), or its source's translated by t (0, or
+    a multiple of twice the channel's width). Both c and t fall on the grid's
+    half cells: the key along x is :math:`2 (c - x_0) / \Delta x` (an odd
+    integer) for a reflection and :math:`2 t / \Delta x` (even) for a
+    translation, and likewise along y. ``x, y`` are the sources' positions
+    [m], ``gx, gy, src, flip`` those of :func:`mirror_ghosts`.
+
+    Returns ``(kx, ky)`` (int64 per ghost). The inverse of a ghost's map has
+    the same key along a reflected axis and the negated key along a
+    translated one (see :func:`inverse_key`).
+    """
+    m = gx.shape[0]
+    kx = np.empty(m, dtype=np.int64)
+    ky = np.empty(m, dtype=np.int64)
+    for k in prange(m):
+        s = src[k]
+        if flip[k] & 1:
+            kx[k] = round((gx[k] + x[s] - 2.0 * x0) / dx)
+        else:
+            kx[k] = round(2.0 * (gx[k] - x[s]) / dx)
+        if flip[k] & 2:
+            ky[k] = round((gy[k] + y[s] - 2.0 * y0) / dy)
+        else:
+            ky[k] = round(2.0 * (gy[k] - y[s]) / dy)
+    return kx, ky
+
+
+@jit
+def inverse_key(key, reflected):
+    """The key of :func:`ghost_transforms` of the inverse map along one axis:
+    a reflection is its own inverse, a translation's inverse is the opposite one."""
+    return key if reflected else -key
 
 
 @pjit
