@@ -50,15 +50,38 @@ def listed_pairs(lists, h):
     return out
 
 
+def ghost_maps(x, y, gx, gy, gsrc, gflip):
+    """Each ghost's map from its source, per axis: the mirror line (reflected
+    axis) or the translation [m], and the map's inverse (the same line, the
+    opposite translation)."""
+    maps, inverses = [], []
+    for g in range(gx.size):
+        m, inv = [int(gflip[g])], [int(gflip[g])]
+        for bit, a, b in ((1, gx[g], x[gsrc[g]]), (2, gy[g], y[gsrc[g]])):
+            value = 0.5 * (a + b) if gflip[g] & bit else a - b
+            m.append(round(value, 9))
+            inv.append(round(value if gflip[g] & bit else -value, 9) + 0.0)
+        maps.append(tuple(m))
+        inverses.append(tuple(inv))
+    return maps, inverses
+
+
 def brute_pairs(x, y, h, walls):
     """The same sets from the positions ``x, y`` and a fresh set of ghosts
-    (mirrors across the faces within 2 h of each particle)."""
+    (mirrors across the faces within 2 h of each particle), a ghost T(q)
+    paired with p only where p has the ghost T^-1(p) (mutual pairs)."""
     gx, gy, gsrc, gflip = mirror_ghosts(x, y, SUPPORT * h, *walls)
     px, py = np.concatenate([x, gx]), np.concatenate([y, gy])
     source = np.concatenate([np.arange(x.size), gsrc])
     flip = np.concatenate([np.zeros(x.size, dtype=np.int64), gflip])
     r = np.hypot(x[:, None] - px[None], y[:, None] - py[None])
     inside = r < SUPPORT * np.maximum(h[:, None], h[source][None])
+    maps, inverses = ghost_maps(x, y, gx, gy, gsrc, gflip)
+    own = [set() for _ in range(x.size)]
+    for g in range(gx.size):
+        own[gsrc[g]].add(maps[g])
+    for g in range(gx.size):
+        inside[:, x.size + g] &= np.array([inverses[g] in own[p] for p in range(x.size)])
     return [{(int(s), int(f)) for s, f in zip(source[row], flip[row])} for row in inside]
 
 
@@ -128,11 +151,11 @@ def test_kept_lists_hold_every_pair_of_the_current_positions(outlet):
 def test_results_do_not_depend_on_the_skin_beyond_round_off(outlet):
     """A dam break against two walls and a concave corner on a bumpy bed: the
     trajectories with kept lists and with lists rebuilt every sub-step agree to
-    round-off. With an outlet, particles leave while the lists are kept; the
-    thin water left near the walls then has supports that reach mirror images
-    the skinned build made (faces between R and (1 + s) R of their source) and a
-    build without skin lacks, so there the agreement is to 1e-4 of the particle
-    spacing (measured: 4e-6 m after 60 sub-steps) and the same particles leave."""
+    round-off, also with an outlet, where particles leave while the lists are
+    kept (the ghosts are made wherever a neighbour's support reaches them,
+    :func:`landlab_sph.surface.walls.ghost_radius`, so the thin water left near
+    the walls sees the same images with and without skin: before, 4e-6 m apart
+    after 60 sub-steps)."""
     a, b = dam_break(skin=0.0, outlet=outlet), dam_break(skin=0.3, outlet=outlet)
     for _ in range(6):
         sub_steps(a, 10)
@@ -143,7 +166,7 @@ def test_results_do_not_depend_on_the_skin_beyond_round_off(outlet):
     oa, ob = np.argsort(a._store.ids), np.argsort(b._store.ids)
     for name in ("x", "y", "vx", "vy", "h", "depth"):
         scale = np.abs(a._store[name]).max()
-        atol = (1e-4 * 0.25 / 5.0 if outlet else 1e-11) * scale  # positions up to 5 m
+        atol = 1e-11 * scale
         np.testing.assert_allclose(b._store[name][ob], a._store[name][oa], rtol=0, atol=atol, err_msg=name)
     ba, bb = a.water_budget, b.water_budget
     for key in ba:

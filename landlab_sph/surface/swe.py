@@ -255,8 +255,9 @@ def _row_forces(k, first, count, nbr, rows, data, alpha, kind):
         mu = hb * min(vr, 0.0) / (r2 + 0.01 * hb * hb)
         f_hb = kernel_f(kind, r * inv_hb, 1.0, 2) * (inv_hb * inv_hb) * (inv_hb * inv_hb)
         c -= alpha * (ci + data[j, 8]) * mu / (di + data[j, 9]) * f_hb
-        mu_min = min(mu_min, mu if f_hb != 0.0 else 0.0)  # pairs within the support of h-bar
         vj = data[j, 4]
+        # pairs within the support of h-bar (and not the entries of particles that left, with no volume)
+        mu_min = min(mu_min, mu if f_hb != 0.0 and vj > 0.0 else 0.0)
         sx -= vj * c * ddx
         sy -= vj * c * ddy
     return sx, sy, -mu_min
@@ -298,7 +299,8 @@ def pair_forces(first, count, nbr, rows, data, alpha, kind):
 
     Returns ``(fx, fy, approach)``: with the force, each row's fastest pair
     approach :math:`\max_j (-\mu_{ij})` [m/s] over the pairs within the
-    support of :math:`\bar h` (whatever ``alpha``), for :func:`stable_time_step`.
+    support of :math:`\bar h` with a volume (whatever ``alpha``), for
+    :func:`stable_time_step`.
     """
     out = _forces_rows(first, count, nbr, rows, data, alpha, kind)
     return out[0], out[1], out[2]

@@ -44,7 +44,7 @@ import numpy as np
 from landlab_sph.engine._numba import jit, pjit, prange
 from landlab_sph.engine.kernels import SUPPORT
 from landlab_sph.engine.pairlist import build_search, query_pairs
-from landlab_sph.surface.walls import ghost_transforms, inverse_key, mirror_ghosts
+from landlab_sph.surface.walls import ghost_radius, ghost_transforms, inverse_key, mirror_ghosts
 
 __all__ = ["SurfacePairs", "motion_allowance"]
 
@@ -182,7 +182,8 @@ class SurfacePairs:
     def __init__(self, x, y, h_cap, allowance, volume, ids, walls, buffer=None):
         n = x.size
         r_cap = SUPPORT * h_cap
-        gx, gy, gsrc, gflip = mirror_ghosts(x, y, r_cap + allowance, *walls)
+        radius = ghost_radius(x, y, r_cap + allowance, allowance, *walls[:5])
+        gx, gy, gsrc, gflip = mirror_ghosts(x, y, radius, *walls)
         all_xy = np.column_stack([np.concatenate([x, gx]), np.concatenate([y, gy])])
         all_radius = np.concatenate([r_cap, r_cap[gsrc]])
         all_allowance = np.concatenate([allowance, allowance[gsrc]])

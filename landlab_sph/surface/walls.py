@@ -41,6 +41,7 @@ from landlab_sph.surface.terrain import bed_at
 __all__ = [
     "mirror_ghosts",
     "ghost_transforms",
+    "ghost_radius",
     "wall_clearance",
     "keep_out_of_walls",
     "reflect_velocity",
@@ -174,6 +175,35 @@ def mirror_ghosts(x, y, radius, kind, x0, y0, dx, dy, clearance=None):
     if clearance is None:
         clearance = wall_clearance(kind)
     return _mirror_ghosts(x, y, radius, kind, clearance, x0, y0, dx, dy)
+
+
+def ghost_radius(x, y, reach, extra, kind, x0, y0, dx, dy):
+    r"""The radius [m] to make each particle's ghosts for (:func:`mirror_ghosts`)
+    so that a ghost exists wherever a neighbour's reach covers it.
+
+    A particle q whose reach :math:`\rho_q` (``reach``: support and
+    allowance [m]) covers the image T(p) of particle p across a face has
+    :math:`|x_p - x_q| \le |x_q - T x_p| < \rho_q` and p within
+    :math:`\rho_q` of the face. So p's ghosts are made for the largest reach
+    of the particles in the node cells within :math:`\max \rho + \max e`
+    of its own (a gridded bound of those near it) plus its ``extra``
+    :math:`e_p` [m] (its allowance: the motion of both until the lists are
+    rebuilt), and at least its own reach. Particles off the grid take their
+    own reach.
+    """
+    ny, nx = kind.shape
+    i = np.floor((x - x0) / dx + 0.5).astype(np.int64)
+    j = np.floor((y - y0) / dy + 0.5).astype(np.int64)
+    on = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+    out = reach.copy()
+    if not on.any():
+        return out
+    largest = np.zeros(kind.shape)
+    np.maximum.at(largest, (j[on], i[on]), reach[on])
+    cells = int(math.ceil((reach.max() + extra.max()) / min(dx, dy)))
+    largest = ndimage.maximum_filter(largest, size=2 * cells + 1, mode="constant", cval=0.0)
+    out[on] = np.maximum(reach[on], largest[j[on], i[on]] + extra[on])
+    return out
 
 
 @pjit
