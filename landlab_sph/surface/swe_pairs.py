@@ -25,11 +25,18 @@ particle's expected motion (:func:`motion_allowance`) let water at rest keep
 tight lists while a fast front gets the room it needs. Wall ghosts are mirror
 images: a ghost moves with its source, reflected, and has its source's cap and
 allowance (the set of ghosts is the one of the build, made for faces within
-:math:`R_k + a_k`, so it covers every face a particle's support can reach
-before a rebuild). The sums skip pairs outside both supports, so the physics
-does not depend on the allowances beyond round-off, except that a ghost across
-a face beyond the particle's support may take part in the sum of a neighbour
-whose support reaches it (the image the neighbour ought to see). Allowances of
+:math:`R_k + a_k` and within the reach of every neighbour's support,
+:func:`landlab_sph.surface.walls.ghost_radius`, so it covers every face a
+support can reach before a rebuild). A ghost T(q) of particle q (T the
+reflection, or at a narrow channel the translation, that makes it) is paired
+with a real particle p only if p has the ghost :math:`T^{-1}(p)`: the pairs
+p-T(q) and q-:math:`T^{-1}`(p) are then one interaction, at the same distance,
+and the force that the sum of p gets from it is the reaction of the one q
+gets, so that the wall forces are the gradient of the energy built from the
+depths (with the same neighbours). Beside the end of a wall (a convex corner)
+a particle has no image across the face its neighbours are mirrored across,
+and does not see their images. The sums skip pairs outside both supports, so the physics
+does not depend on the allowances beyond round-off. Allowances of
 0 rebuild the lists at every move.
 
 Particles that leave at an outlet while the lists are kept lose their rows;
@@ -86,7 +93,7 @@ def _limits(x, y, x0, y0, allowance, reach, out):
 def _keep_mutual_ghost_pairs(first, count, nbr, ghost_of_slot, kx, ky, flip, own_first, own):
     """Drop from each row's list (in place: ``nbr`` compacted, ``count``
     shortened) the ghosts T(q) whose inverse map the row's particle has no
-    ghost of (see :class:`SurfacePairs`). ``ghost_of_slot``: the ghost index of
+    ghost of (see the module's docstring). ``ghost_of_slot``: the ghost index of
     each sorted slot (-1: a real particle); ``kx, ky, flip``: each ghost's map
     (:func:`landlab_sph.surface.walls.ghost_transforms`); ``own[own_first[k]:
     own_first[k + 1]]``: the ghosts of row k."""

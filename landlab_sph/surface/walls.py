@@ -15,7 +15,11 @@ Walls act through
   (images of images), so that the kernel sum is complete there too. Ghosts take part in the SPH
   sums as neighbours, which restores the kernel's support next to the wall (no
   depth deficit, no pull into the wall) and makes the wall pressure exactly
-  normal to it;
+  normal to it. A ghost is a neighbour only of particles that have the image
+  of the inverse map themselves (:func:`ghost_transforms`; the pair lists of
+  :mod:`landlab_sph.surface.swe_pairs`), so that every ghost pair has its
+  reaction: at the end of a finite wall (a convex corner) one-sided ghost
+  pairs did work (frictionless water on a flat bed gained 47 % in 3 s);
 * reflection on contact (:func:`keep_out_of_walls`): a particle whose drift ends
   inside a solid square is reflected back across the face it crossed, with its
   velocity reflected in the bed's tangent plane across the wall (elastic: the
