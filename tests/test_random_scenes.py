@@ -315,6 +315,8 @@ def test_energy_beside_a_straight_interior_wall():
 
 def test_energy_at_a_convex_wall_corner():
     """One CLOSED node (a NODATA hole) in a flat frictionless box: the dam-break
-    strip's energy must stay within the integrator's bound, as beside a straight wall."""
+    strip's energy must stay within the integrator's bound, as beside a straight wall.
+    Measured: largest E/E0 1.035 (1.467 when ghosts paired with particles that
+    have no image across the same face; the rest are jumps at list builds)."""
     sph = _strip_in_a_box([(4, 6)])
     assert _largest_energy_ratio(sph) <= 1.0 + 0.5 * sph._cfl**2
