@@ -25,11 +25,18 @@ particle's expected motion (:func:`motion_allowance`) let water at rest keep
 tight lists while a fast front gets the room it needs. Wall ghosts are mirror
 images: a ghost moves with its source, reflected, and has its source's cap and
 allowance (the set of ghosts is the one of the build, made for faces within
-:math:`R_k + a_k`, so it covers every face a particle's support can reach
-before a rebuild). The sums skip pairs outside both supports, so the physics
-does not depend on the allowances beyond round-off, except that a ghost across
-a face beyond the particle's support may take part in the sum of a neighbour
-whose support reaches it (the image the neighbour ought to see). Allowances of
+:math:`R_k + a_k` and within the reach of every neighbour's support,
+:func:`landlab_sph.surface.walls.ghost_radius`, so it covers every face a
+support can reach before a rebuild). A ghost T(q) of particle q (T the
+reflection, or at a narrow channel the translation, that makes it) is paired
+with a real particle p only if p has the ghost :math:`T^{-1}(p)`: the pairs
+p-T(q) and q-:math:`T^{-1}`(p) are then one interaction, at the same distance,
+and the force that the sum of p gets from it is the reaction of the one q
+gets, so that the wall forces are the gradient of the energy built from the
+depths (with the same neighbours). Beside the end of a wall (a convex corner)
+a particle has no image across the face its neighbours are mirrored across,
+and does not see their images. The sums skip pairs outside both supports, so the physics
+does not depend on the allowances beyond round-off. Allowances of
 0 rebuild the lists at every move.
 
 Particles that leave at an outlet while the lists are kept lose their rows;
@@ -44,7 +51,7 @@ import numpy as np
 from landlab_sph.engine._numba import jit, pjit, prange
 from landlab_sph.engine.kernels import SUPPORT
 from landlab_sph.engine.pairlist import build_search, query_pairs
-from landlab_sph.surface.walls import mirror_ghosts
+from landlab_sph.surface.walls import ghost_radius, ghost_transforms, inverse_key, mirror_ghosts
 
 __all__ = ["SurfacePairs", "motion_allowance"]
 
@@ -80,6 +87,35 @@ def _limits(x, y, x0, y0, allowance, reach, out):
             return False
         out[k] = (reach[k] - math.sqrt(d2)) / SUPPORT
     return True
+
+
+@pjit
+def _keep_mutual_ghost_pairs(first, count, nbr, ghost_of_slot, kx, ky, flip, own_first, own):
+    """Drop from each row's list (in place: ``nbr`` compacted, ``count``
+    shortened) the ghosts T(q) whose inverse map the row's particle has no
+    ghost of (see the module's docstring). ``ghost_of_slot``: the ghost index of
+    each sorted slot (-1: a real particle); ``kx, ky, flip``: each ghost's map
+    (:func:`landlab_sph.surface.walls.ghost_transforms`); ``own[own_first[k]:
+    own_first[k + 1]]``: the ghosts of row k."""
+    for k in prange(first.shape[0]):
+        w = first[k]
+        for p in range(first[k], first[k] + count[k]):
+            j = nbr[p]
+            g = ghost_of_slot[j]
+            keep = g < 0
+            if not keep:
+                f = flip[g]
+                ikx = inverse_key(kx[g], f & 1)
+                iky = inverse_key(ky[g], f & 2)
+                for q in range(own_first[k], own_first[k + 1]):
+                    o = own[q]
+                    if flip[o] == f and kx[o] == ikx and ky[o] == iky:
+                        keep = True
+                        break
+            if keep:
+                nbr[w] = j
+                w += 1
+        count[k] = w - first[k]
 
 
 @pjit
@@ -153,7 +189,8 @@ class SurfacePairs:
     def __init__(self, x, y, h_cap, allowance, volume, ids, walls, buffer=None):
         n = x.size
         r_cap = SUPPORT * h_cap
-        gx, gy, gsrc, gflip = mirror_ghosts(x, y, r_cap + allowance, *walls)
+        radius = ghost_radius(x, y, r_cap + allowance, allowance, *walls[:5])
+        gx, gy, gsrc, gflip = mirror_ghosts(x, y, radius, *walls)
         all_xy = np.column_stack([np.concatenate([x, gx]), np.concatenate([y, gy])])
         all_radius = np.concatenate([r_cap, r_cap[gsrc]])
         all_allowance = np.concatenate([allowance, allowance[gsrc]])
@@ -162,7 +199,6 @@ class SurfacePairs:
         real = order[slots]
         first, count, nbr, self.buffer = query_pairs(search, search[0][slots], all_radius[real],
                                                      all_allowance[real], buffer, storage=True)
-        self.pairs = (first, count, nbr)
         self.real = real
         self.slots = slots
         self.search = search
@@ -174,6 +210,15 @@ class SurfacePairs:
         ghost = order[self.gslots] - n
         self.gsrc = rank[gsrc[ghost]]
         self.gflip = gflip[ghost]
+        if ghost.size:  # only mutual ghost pairs (see the class's docstring)
+            kx, ky = ghost_transforms(x, y, gx, gy, gsrc, gflip, *walls[1:5])
+            ghost_of_slot = np.full(order.size, -1, dtype=np.int64)
+            ghost_of_slot[self.gslots] = np.arange(ghost.size)
+            own = np.argsort(self.gsrc, kind="stable")
+            own_first = np.searchsorted(self.gsrc[own], np.arange(n + 1))
+            _keep_mutual_ghost_pairs(first, count, nbr, ghost_of_slot, kx[ghost], ky[ghost], self.gflip, own_first,
+                                     own)
+        self.pairs = (first, count, nbr)
         self._g0 = search[0][self.gslots].copy()
         self._x0 = x[real].copy()
         self._y0 = y[real].copy()

@@ -15,7 +15,11 @@ Walls act through
   (images of images), so that the kernel sum is complete there too. Ghosts take part in the SPH
   sums as neighbours, which restores the kernel's support next to the wall (no
   depth deficit, no pull into the wall) and makes the wall pressure exactly
-  normal to it;
+  normal to it. A ghost is a neighbour only of particles that have the image
+  of the inverse map themselves (:func:`ghost_transforms`; the pair lists of
+  :mod:`landlab_sph.surface.swe_pairs`), so that every ghost pair has its
+  reaction: at the end of a finite wall (a convex corner) one-sided ghost
+  pairs did work (frictionless water on a flat bed gained 47 % in 3 s);
 * reflection on contact (:func:`keep_out_of_walls`): a particle whose drift ends
   inside a solid square is reflected back across the face it crossed, with its
   velocity reflected in the bed's tangent plane across the wall (elastic: the
@@ -40,11 +44,14 @@ from landlab_sph.surface.terrain import bed_at
 
 __all__ = [
     "mirror_ghosts",
+    "ghost_transforms",
+    "ghost_radius",
     "wall_clearance",
     "keep_out_of_walls",
     "reflect_velocity",
     "node_kind_at",
     "node_kinds_at",
+    "inverse_key",
 ]
 
 
@@ -172,6 +179,75 @@ def mirror_ghosts(x, y, radius, kind, x0, y0, dx, dy, clearance=None):
     if clearance is None:
         clearance = wall_clearance(kind)
     return _mirror_ghosts(x, y, radius, kind, clearance, x0, y0, dx, dy)
+
+
+def ghost_radius(x, y, reach, extra, kind, x0, y0, dx, dy):
+    r"""The radius [m] to make each particle's ghosts for (:func:`mirror_ghosts`)
+    so that a ghost exists wherever a neighbour's reach covers it.
+
+    A particle q whose reach :math:`\rho_q` (``reach``: support and
+    allowance [m]) covers the image T(p) of particle p across a face has
+    :math:`|x_p - x_q| \le |x_q - T x_p| < \rho_q` and p within
+    :math:`\rho_q` of the face. So p's ghosts are made for the largest reach
+    of the particles in the node cells within :math:`\max \rho + \max e`
+    of its own (a gridded bound of those near it) plus its ``extra``
+    :math:`e_p` [m] (its allowance: the motion of both until the lists are
+    rebuilt), and at least its own reach. Particles off the grid take their
+    own reach.
+    """
+    ny, nx = kind.shape
+    i = np.floor((x - x0) / dx + 0.5).astype(np.int64)
+    j = np.floor((y - y0) / dy + 0.5).astype(np.int64)
+    on = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+    out = reach.copy()
+    if not on.any():
+        return out
+    largest = np.zeros(kind.shape)
+    np.maximum.at(largest, (j[on], i[on]), reach[on])
+    cells = int(math.ceil((reach.max() + extra.max()) / min(dx, dy)))
+    largest = ndimage.maximum_filter(largest, size=2 * cells + 1, mode="constant", cval=0.0)
+    out[on] = np.maximum(reach[on], largest[j[on], i[on]] + extra[on])
+    return out
+
+
+@pjit
+def ghost_transforms(x, y, gx, gy, src, flip, x0, y0, dx, dy):
+    r"""The isometry that makes each ghost from its source, as integers [half cells].
+
+    A ghost's coordinate along an axis is either its source's reflected across
+    a mirror line c (the axis's bit in ``flip`` set: a wall face, or at a
+    narrow channel the image of one), or its source's translated by t (0, or
+    a multiple of twice the channel's width). Both c and t fall on the grid's
+    half cells: the key along x is :math:`2 (c - x_0) / \Delta x` (an odd
+    integer) for a reflection and :math:`2 t / \Delta x` (even) for a
+    translation, and likewise along y. ``x, y`` are the sources' positions
+    [m], ``gx, gy, src, flip`` those of :func:`mirror_ghosts`.
+
+    Returns ``(kx, ky)`` (int64 per ghost). The inverse of a ghost's map has
+    the same key along a reflected axis and the negated key along a
+    translated one (see :func:`inverse_key`).
+    """
+    m = gx.shape[0]
+    kx = np.empty(m, dtype=np.int64)
+    ky = np.empty(m, dtype=np.int64)
+    for k in prange(m):
+        s = src[k]
+        if flip[k] & 1:
+            kx[k] = round((gx[k] + x[s] - 2.0 * x0) / dx)
+        else:
+            kx[k] = round(2.0 * (gx[k] - x[s]) / dx)
+        if flip[k] & 2:
+            ky[k] = round((gy[k] + y[s] - 2.0 * y0) / dy)
+        else:
+            ky[k] = round(2.0 * (gy[k] - y[s]) / dy)
+    return kx, ky
+
+
+@jit
+def inverse_key(key, reflected):
+    """The key of :func:`ghost_transforms` of the inverse map along one axis:
+    a reflection is its own inverse, a translation's inverse is the opposite one."""
+    return key if reflected else -key
 
 
 @pjit
