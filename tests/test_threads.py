@@ -1,4 +1,5 @@
-"""Results do not depend on the number of threads, nor on whether the code was just compiled or loaded from numba's cache (bitwise)."""
+"""Results do not depend on the number of threads, on whether a ``pjit`` function ran its serial or its
+parallel build, nor on whether the code was just compiled or loaded from numba's cache (bitwise)."""
 
 import os
 import subprocess
@@ -26,7 +27,7 @@ print(numba.get_num_threads())
 
 def run_with_threads(n, tmp_path):
     out = tmp_path / f"out{n}.npy"
-    env = {**os.environ, "NUMBA_NUM_THREADS": str(n)}
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(n), "LANDLAB_SPH_PARALLEL_FROM": "0"}  # the parallel builds
     res = subprocess.run([sys.executable, "-c", SCRIPT, str(out)], env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == str(n)
@@ -78,3 +79,33 @@ def test_a_fresh_compile_and_the_cached_code_give_the_same_bits(kernel, tmp_path
         assert res.returncode == 0, res.stderr
         outs.append(np.load(out))
     assert np.array_equal(outs[0], outs[1])
+
+
+def _swe_run(tmp_path, name, env, kernel="wendland"):
+    out = tmp_path / f"{name}.npy"
+    res = subprocess.run([sys.executable, "-c", SWE_SCRIPT, str(out), kernel], env={**os.environ, **env},
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    return np.load(out)
+
+
+def test_the_serial_and_the_parallel_builds_give_the_same_bits(tmp_path):
+    """A ShallowWaterSPH run (bed slopes, walls, friction) on the serial builds of every ``pjit`` function
+    (``LANDLAB_SPH_PARALLEL_FROM`` above the particle count) and on their parallel builds (0), on two threads."""
+    serial = _swe_run(tmp_path, "serial", {"LANDLAB_SPH_PARALLEL_FROM": "1000000000", "NUMBA_NUM_THREADS": "2"})
+    parallel = _swe_run(tmp_path, "parallel", {"LANDLAB_SPH_PARALLEL_FROM": "0", "NUMBA_NUM_THREADS": "2"})
+    assert serial.size > 0 and np.isfinite(serial).all()
+    assert np.array_equal(serial, parallel)
+
+
+def test_a_pjit_function_runs_its_serial_build_below_the_threshold():
+    from landlab_sph.engine import _numba
+    from landlab_sph.surface import swe
+
+    if _numba.JIT_DISABLED:
+        pytest.skip("no builds without the JIT")
+    small = np.zeros(_numba.PARALLEL_FROM - 1) if _numba.PARALLEL_FROM > 0 else None
+    big = np.zeros(_numba.PARALLEL_FROM)
+    if small is not None:
+        assert swe.stable_time_step.build_for(small, 1.0) is swe.stable_time_step.serial
+    assert swe.stable_time_step.build_for(1.0, big) is swe.stable_time_step.parallel

@@ -18,6 +18,13 @@ Every compiled function in landlab_sph is decorated with one of:
     ``numba.njit(parallel=True, cache=True)`` with the same flags; use
     ``prange`` on the outer loop over destination particles only, and write only
     to index ``i`` inside it (no races, results independent of the thread count).
+    A ``pjit`` function is a :class:`SizeDispatch`: it runs a serial build
+    (``jit_fast`` of the same code, ``prange`` as ``range``) while its largest
+    array argument has fewer than :data:`PARALLEL_FROM` entries, and the
+    parallel build from there on. Each build compiles on its first use only:
+    a small scene never compiles the parallel builds, which take about twice
+    as long to compile (benchmarks/README.md, "First-run compile time"). Both
+    builds give the same numbers, bit for bit (``tests/test_threads.py``).
 
 Compilation is lazy: nothing compiles at import; the first call compiles and the
 result is cached on disk (``cache=True``).
@@ -37,6 +44,7 @@ missing.
 
 import hashlib
 import os
+import types
 import warnings
 from pathlib import Path
 
@@ -44,6 +52,7 @@ import numba
 
 __all__ = [
     "jit", "jit_fast", "jit_inline", "pjit", "prange", "JIT_DISABLED", "num_threads", "clear_stale_cache", "is_cached",
+    "SizeDispatch", "PARALLEL_FROM",
 ]
 
 _PACKAGE_DIRS = (Path(__file__).resolve().parent.parent,)  # the whole landlab_sph package
@@ -116,8 +125,57 @@ else:
     jit = numba.njit(cache=True)
     jit_fast = numba.njit(cache=True, fastmath=SAFE_FASTMATH)
     jit_inline = numba.njit(cache=True, inline="always")
-    pjit = numba.njit(cache=True, parallel=True, fastmath=SAFE_FASTMATH)
     prange = numba.prange
+
+PARALLEL_FROM = int(os.environ.get("LANDLAB_SPH_PARALLEL_FROM", "20000"))
+"""A :class:`SizeDispatch` runs its parallel build from this many entries in its largest array argument on.
+
+Below it a parallel loop has too little work to share out (a few thousand
+particles: the whole step takes milliseconds), and the first run compiles
+only the serial builds. Set ``LANDLAB_SPH_PARALLEL_FROM`` (before import) to
+change it, e.g. 0 for parallel builds only (tests/test_threads.py does).
+"""
+
+
+class SizeDispatch:
+    """A ``pjit`` function: a serial and a parallel numba build of one Python function, chosen by problem size.
+
+    ``f(*args)`` calls the serial build (``jit_fast``) when the largest first
+    dimension among the array arguments is below :data:`PARALLEL_FROM`, else
+    the parallel build (``njit(parallel=True)``, the same fastmath flags). The
+    code writes only to index ``i`` of a ``prange`` loop, so the two give the
+    same results. Each build compiles (or loads from numba's cache) on its
+    first call; the serial build is cached under the function's name plus
+    ``__serial`` (numba's cache index does not tell the two apart by their
+    flags). Called from Python only (a jitted function cannot call it).
+    """
+
+    def __init__(self, func):
+        self.py_func = func
+        self.__name__, self.__qualname__, self.__doc__ = func.__name__, func.__qualname__, func.__doc__
+        self.__module__, self.__wrapped__ = func.__module__, func
+        serial = types.FunctionType(func.__code__, func.__globals__, func.__name__, func.__defaults__,
+                                    func.__closure__)
+        serial.__qualname__ = func.__qualname__ + "__serial"
+        serial.__module__ = func.__module__
+        self.serial = jit_fast(serial)
+        self.parallel = numba.njit(cache=True, parallel=True, fastmath=SAFE_FASTMATH)(func)
+
+    def build_for(self, *args, **kwargs):
+        """The build that ``self(*args, **kwargs)`` calls: :attr:`serial` or :attr:`parallel`."""
+        size = 0
+        for a in args + tuple(kwargs.values()):
+            shape = getattr(a, "shape", None)
+            if shape:
+                size = max(size, shape[0])
+        return self.serial if size < PARALLEL_FROM else self.parallel
+
+    def __call__(self, *args, **kwargs):
+        return self.build_for(*args, **kwargs)(*args, **kwargs)
+
+
+if not JIT_DISABLED:
+    pjit = SizeDispatch
 
 
 def num_threads():
@@ -131,8 +189,11 @@ def is_cached(*functions):
     A cheap test of a cold cache (a fresh install, a new ``NUMBA_CACHE_DIR``
     or sources changed since the last compile): False means the first call of
     at least one of them compiles. Also True with the JIT disabled, and for an
-    object that is not a caching dispatcher.
+    object that is not a caching dispatcher. Of a :class:`SizeDispatch` it
+    tests the serial build (what a scene below :data:`PARALLEL_FROM`
+    particles runs).
     """
+    functions = [f.serial if isinstance(f, SizeDispatch) else f for f in functions]
     for func in functions:
         cache_file = getattr(getattr(func, "_cache", None), "_cache_file", None)
         index = getattr(cache_file, "_index_path", None)
