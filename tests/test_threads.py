@@ -1,5 +1,5 @@
-"""Results do not depend on the number of threads, on whether a ``pjit`` function ran its serial or its
-parallel build, nor on whether the code was just compiled or loaded from numba's cache (bitwise)."""
+"""Results do not depend on the number of threads, nor on whether the code was just compiled or loaded from
+numba's cache (bitwise); a ``pjit`` function's serial and parallel builds agree to round-off."""
 
 import os
 import subprocess
@@ -89,13 +89,18 @@ def _swe_run(tmp_path, name, env, kernel="wendland"):
     return np.load(out)
 
 
-def test_the_serial_and_the_parallel_builds_give_the_same_bits(tmp_path):
-    """A ShallowWaterSPH run (bed slopes, walls, friction) on the serial builds of every ``pjit`` function
-    (``LANDLAB_SPH_PARALLEL_FROM`` above the particle count) and on their parallel builds (0), on two threads."""
+def test_the_serial_and_the_parallel_builds_agree_to_round_off(tmp_path):
+    """A ShallowWaterSPH run (bed slopes, walls, friction; ~50 substeps) on the serial builds of every ``pjit``
+    function (``LANDLAB_SPH_PARALLEL_FROM`` above the particle count) and on their parallel builds (0), on two
+    threads. LLVM compiles the two differently under the fastmath flags (the pair sums are reassociated in
+    different orders), so they differ in the last bits (measured: 5.7e-14 m/s on speeds of ~4 m/s, 2e-14
+    relative), not more: a bound of 1e-12 of each column's scale is round-off grown over the run, while an
+    error in either build (a wrong row, a missed pair) is of the order of the values."""
     serial = _swe_run(tmp_path, "serial", {"LANDLAB_SPH_PARALLEL_FROM": "1000000000", "NUMBA_NUM_THREADS": "2"})
     parallel = _swe_run(tmp_path, "parallel", {"LANDLAB_SPH_PARALLEL_FROM": "0", "NUMBA_NUM_THREADS": "2"})
     assert serial.size > 0 and np.isfinite(serial).all()
-    assert np.array_equal(serial, parallel)
+    for s, p in zip(np.split(serial, 6), np.split(parallel, 6)):  # x, y, vx, vy, h, depth
+        assert np.abs(s - p).max() <= 1e-12 * np.abs(p).max()
 
 
 def test_a_pjit_function_runs_its_serial_build_below_the_threshold():

@@ -23,8 +23,11 @@ Every compiled function in landlab_sph is decorated with one of:
     array argument has fewer than :data:`PARALLEL_FROM` entries, and the
     parallel build from there on. Each build compiles on its first use only:
     a small scene never compiles the parallel builds, which take about twice
-    as long to compile (benchmarks/README.md, "First-run compile time"). Both
-    builds give the same numbers, bit for bit (``tests/test_threads.py``).
+    as long to compile (benchmarks/README.md, "First-run compile of the
+    default scene"). The two builds agree to round-off, not bit for bit
+    (LLVM reassociates the pair sums differently in each under the fastmath
+    flags; ``tests/test_threads.py``): which one runs depends on the problem
+    size only, never on the thread count, so a run is still reproducible.
 
 Compilation is lazy: nothing compiles at import; the first call compiles and the
 result is cached on disk (``cache=True``).
@@ -143,11 +146,12 @@ class SizeDispatch:
     ``f(*args)`` calls the serial build (``jit_fast``) when the largest first
     dimension among the array arguments is below :data:`PARALLEL_FROM`, else
     the parallel build (``njit(parallel=True)``, the same fastmath flags). The
-    code writes only to index ``i`` of a ``prange`` loop, so the two give the
-    same results. Each build compiles (or loads from numba's cache) on its
-    first call; the serial build is cached under the function's name plus
-    ``__serial`` (numba's cache index does not tell the two apart by their
-    flags). Called from Python only (a jitted function cannot call it).
+    code writes only to index ``i`` of a ``prange`` loop, so the two compute
+    the same thing; they agree to round-off (module docstring). Each build
+    compiles (or loads from numba's cache) on its first call; the serial build
+    is cached under the function's name plus ``__serial`` (numba's cache index
+    does not tell the two apart by their flags). Called from Python only (a
+    jitted function cannot call it).
     """
 
     def __init__(self, func):
