@@ -36,8 +36,11 @@ import sys
 import landlab_sph
 from landlab_sph.engine import kernels, neighbours, sums
 from numba.core.registry import CPUDispatcher
-compiled = [name for mod in (kernels, neighbours, sums) for name, obj in vars(mod).items()
-            if isinstance(obj, CPUDispatcher) and obj.signatures]
+from landlab_sph.engine._numba import SizeDispatch
+builds = [(name, b) for mod in (kernels, neighbours, sums) for name, obj in vars(mod).items()
+          for b in ((obj.serial, obj.parallel) if isinstance(obj, SizeDispatch) else (obj,))]
+assert any(isinstance(b, CPUDispatcher) for _, b in builds)
+compiled = [name for name, b in builds if isinstance(b, CPUDispatcher) and b.signatures]
 print(len(compiled), "landlab" in sys.modules)
 """
     assert _fresh(code) == ["0", "False"]

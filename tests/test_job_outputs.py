@@ -168,11 +168,12 @@ def test_a_cold_numba_cache_is_announced_before_the_first_step(tmp_path, dem_fil
     result, _ = run_scene(scene, None, quiet=True)  # compiled (or loaded) and cached by now
     assert result["particles_born"] > 0
     assert cli.kernels_cached("shallow_water")
-    index = swe._solve_first._cache._cache_file._index_path
-    monkeypatch.setattr(swe._solve_first._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
+    build = swe._solve_first.serial  # the build a scene below PARALLEL_FROM particles runs
+    index = build._cache._cache_file._index_path
+    monkeypatch.setattr(build._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
     assert not is_cached(swe._solve_first) and not cli.kernels_cached("shallow_water")
     run_scene(scene, None, quiet=False)
     assert cli.COMPILING in capsys.readouterr().err
-    monkeypatch.setattr(swe._solve_first._cache._cache_file, "_index_path", index)
+    monkeypatch.setattr(build._cache._cache_file, "_index_path", index)
     run_scene(scene, None, quiet=False)
     assert cli.COMPILING not in capsys.readouterr().err
