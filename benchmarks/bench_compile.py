@@ -2,7 +2,7 @@
 
 Each repeat runs, in a fresh interpreter with an empty ``NUMBA_CACHE_DIR`` (a
 fresh install as far as numba's cache goes) and one thread
-(``NUMBA_NUM_THREADS=1``), the built-in scene of ``landlab-sph run`` for
+(``NUMBA_NUM_THREADS=1``; ``--threads``), the built-in scene of ``landlab-sph run`` for
 ``--duration`` s of flow (``--set run.duration_s``; 60 s: six coupling steps,
 the first particles born, moving and leaving), no output files, once with
 ``LANDLAB_SPH_PARALLEL_FROM=0`` (the parallel build of every ``pjit``
@@ -25,7 +25,7 @@ shared, compile time scales with it. Medians over ``--repeats`` (3) are in the
 table; ``benchmarks/results/bench_compile.json`` has every repeat and the
 per-function times.
 
-One command: ``python benchmarks/bench_compile.py [--repeats 3] [--duration 60]``.
+One command: ``python benchmarks/bench_compile.py [--repeats 3] [--duration 60] [--threads 1]``.
 """
 
 import argparse
@@ -109,13 +109,14 @@ def main(argv=None):
     parser.add_argument("--top", type=int, default=12, help="functions listed by own compile time")
     parser.add_argument("--name", default="bench_compile", help="results/NAME.json")
     parser.add_argument("--parallel-from", type=int, default=20000, help="LANDLAB_SPH_PARALLEL_FROM of the new builds")
+    parser.add_argument("--threads", type=int, default=1, help="NUMBA_NUM_THREADS of the runs")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.worker:
         worker(args.duration)
         return None
 
-    base = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OMP_WAIT_POLICY": "PASSIVE"}
+    base = {"NUMBA_NUM_THREADS": str(args.threads), "OMP_NUM_THREADS": "1", "OMP_WAIT_POLICY": "PASSIVE"}
     configs = {  # alternated within each repeat: the machine's load drifts
         "parallel builds only (as before)": {"LANDLAB_SPH_PARALLEL_FROM": "0"},
         f"serial below {args.parallel_from} (default)": {"LANDLAB_SPH_PARALLEL_FROM": str(args.parallel_from)},
@@ -193,7 +194,8 @@ def main(argv=None):
     print()
     print(f"{list(configs)[-1]}: the largest own compile times")
     print(format_table(["function", "own compile CPU [s] (median)", "signatures"], rows))
-    path = write_json(args.name, {"machine": machine_info(), "duration_s": args.duration, "configs": configs,
+    path = write_json(args.name, {"machine": machine_info(), "duration_s": args.duration, "threads": args.threads,
+                                  "configs": configs,
                                   "repeats": repeats})
     print(f"\nwritten {path}")
     return repeats
