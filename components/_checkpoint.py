@@ -34,8 +34,10 @@ from landlab_sph.engine.particles import ParticleStore
 
 __all__ = ["FORMAT_VERSION", "Checkpointed", "save", "load", "check_particles"]
 
-FORMAT_VERSION = 1
-"""Version of the checkpoint layout; a file of another version is refused."""
+FORMAT_VERSION = 2
+"""Version of the checkpoint layout; a file of another version is refused
+(2: the shared-depth budget entries, the particles' pair approach, the
+morphology's short steps and bed rate)."""
 
 _RUNOFF_NODE_ARRAYS = ("store", "target", "bed_routed")
 """The runoff source's arrays at nodes: water in the stores [m^3], where each

@@ -159,12 +159,12 @@ def test_a_state_of_another_format_version_is_refused(tmp_path):
     sph = ShallowWaterSPH(valley(), **PARAMS)
     sph.save_state(tmp_path / "s.nc")
     with xr.open_dataset(tmp_path / "s.nc") as ds:
-        assert int(ds.attrs["format_version"]) == 1
-    rewrite(tmp_path / "s.nc", tmp_path / "v2.nc", lambda ds: ds.attrs.update(format_version=2))
-    with pytest.raises(ValueError, match="format_version 2, expected 1"):
-        ShallowWaterSPH.from_state(valley(), tmp_path / "v2.nc")
+        assert int(ds.attrs["format_version"]) == 2
+    rewrite(tmp_path / "s.nc", tmp_path / "v1.nc", lambda ds: ds.attrs.update(format_version=1))
+    with pytest.raises(ValueError, match="format_version 1, expected 2"):
+        ShallowWaterSPH.from_state(valley(), tmp_path / "v1.nc")
     rewrite(tmp_path / "s.nc", tmp_path / "v0.nc", lambda ds: ds.attrs.pop("format_version"))
-    with pytest.raises(ValueError, match="format_version none, expected 1"):
+    with pytest.raises(ValueError, match="format_version none, expected 2"):
         ShallowWaterSPH.from_state(valley(), tmp_path / "v0.nc")
 
 
