@@ -50,9 +50,11 @@ hydrographs against the steady outflow (mean and spread over the storm's
 last third, rise to 0.9 Q_ss, fall below Q_ss / 2 after the storm), their
 peak, time to peak and total outflow volume. SPH's hydrograph is its outlet
 gauge (``outlet_hydrograph["discharge"]``, the flow through the gauge lines
-one cell inside the outlet); beside it, the same statistics of the outflow
-counted particle by particle (``outlet_hydrograph["removal"]``), and for both
-the step-to-step jitter (std of the first difference, over the peak) and the
+inside the outlet, :func:`landlab_sph.surface.gauge.outlet_gauge_cells`);
+beside it, the same statistics of the outflow counted particle by particle
+(``outlet_hydrograph["removal"]``), and for both the step-to-step jitter
+(:func:`landlab_sph.surface.gauge.hydrograph_jitter`: std of the first
+difference about an 11-step Savitzky-Golay trend, over the peak) and the
 gauge's time integral against the volume counted out. Also (a): the cost of
 a dry ``run_one_step`` (no particles, no runoff) on the same grid, median of
 ``--repeat`` calls, against the median wet step of the storm. Threads: set by
@@ -224,13 +226,15 @@ def hydrograph_stats(hyd, q_ss):
     """Against the steady outflow ``q_ss``: mean and std of the discharge over the
     storm's last third, the time its 5-step running mean first reaches 0.9 q_ss
     and, after the storm, the time it falls below q_ss / 2 [s]."""
+    from landlab_sph.surface.gauge import hydrograph_jitter
+
     t, q = np.asarray(hyd["time"]), np.asarray(hyd["discharge"])
     late = (t > 2.0 * ARGS.storm / 3.0) & (t <= ARGS.storm + 1e-9)
     smooth = np.convolve(q, np.ones(5) / 5.0, mode="same")
     after = t > ARGS.storm + 1e-9
     low = after & (q < 0.5 * q_ss)
     return {
-        "jitter_over_peak": float(np.std(np.diff(q)) / q.max()),
+        "jitter_over_peak": hydrograph_jitter(q),
         "late_storm_mean_over_steady": float(q[late].mean() / q_ss),
         "late_storm_std_over_steady": float(q[late].std() / q_ss),
         "rise_s": float(t[np.argmax(smooth >= 0.9 * q_ss)]) if np.any(smooth >= 0.9 * q_ss) else float("nan"),

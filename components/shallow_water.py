@@ -22,7 +22,8 @@ from landlab_sph.engine.kernels import KERNEL_CODES, kernel_code
 from landlab_sph.engine.particles import ParticleStore
 from landlab_sph.surface.swe import accelerations, energy, stable_time_step
 from landlab_sph.surface.forces import SurfaceForces
-from landlab_sph.surface.gauge import check_segments, outlet_fence
+from landlab_sph.surface.gauge import (check_segments, outlet_fence, outlet_gauge_cells, smoothing_length_changes,
+                                      volume_moved_across)
 from landlab_sph.surface.hydrograph import GaugeRecord
 from landlab_sph.surface.refine import Refinement, refine_store
 from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_within_walls, half_kick
@@ -115,10 +116,13 @@ class ShallowWaterSPH(Checkpointed, Component):
     (:class:`landlab_sph.components._losses.SharedDepth`).
 
     Gauges: :attr:`outlet_hydrograph` and :attr:`gauges` are the SPH volume
-    flux :math:`\sum_j V_j \mathbf v_j W_j` through gauge lines one cell
-    inside the outlets and the user's lines (:mod:`landlab_sph.surface.gauge`),
-    after every sub-step, averaged over each :meth:`run_one_step`
-    (:mod:`landlab_sph.surface.hydrograph`).
+    flux :math:`\sum_j V_j \mathbf v_j W_j` through gauge lines inside the
+    outlets, beyond the reach of the kernels of the particles removed there
+    (:func:`~landlab_sph.surface.gauge.outlet_gauge_cells`: 3 cells at the
+    default particle spacing), and the user's lines (:mod:`landlab_sph.surface.gauge`),
+    plus the change of the particles' h and the kernel volume that births and
+    removals put across them, after every sub-step, averaged over each
+    :meth:`run_one_step` (:mod:`landlab_sph.surface.hydrograph`).
 
     Parameters
     ----------
@@ -365,8 +369,9 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy, wall_clearance(self._node_kind))
             self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
             self._read_bed()
+            cells = outlet_gauge_cells(min(self._eta * self._spacing, self._h_max), min(self._dx, self._dy))
             self._record = GaugeRecord(gauge_lines, outlet_fence(self._node_kind, self._x0, self._y0, self._dx,
-                                                                 self._dy))
+                                                                 self._dy, cells=cells))
 
             self._store = ParticleStore(_PARTICLE_FIELDS)
             self._time = 0.0
@@ -456,7 +461,9 @@ class ShallowWaterSPH(Checkpointed, Component):
         """Outflow of each :meth:`run_one_step`, as arrays: ``time`` (end of the
         step) [s]; ``discharge`` [m^3/s], the mean over the step of the flow
         through the outlets' gauge lines (:func:`landlab_sph.surface.gauge.outlet_fence`)
-        plus the runoff that reaches the cells behind them or an outlet node;
+        plus the runoff that reaches the cells behind them or an outlet node
+        (counted when it falls, not when it leaves: early in a storm this
+        leads the water counted out by the rain on those cells);
         ``removal`` [m^3/s], the water counted out at the outlets over the step
         (what ``water_budget["removed"]`` adds up), divided by its length."""
         return self._record.hydrograph()
@@ -468,13 +475,19 @@ class ShallowWaterSPH(Checkpointed, Component):
         segments' ends ``x0, y0, x1, y1`` [m]."""
         return self._record.dataset()
 
-    def _gauge_discharges(self):
-        """Discharge [m^3/s] now through the user's gauges, then the outlets' gauge lines."""
-        segments = self._record.segments
-        if len(self._store) == 0:
-            return np.zeros(segments.shape[0])
+    def _gauge_terms(self, since=None):
+        """Flux [m^3/s] now through the user's gauges, then the outlets' gauge lines, and the shift [m^3] of
+        the change of h since ``since`` (ids, h) (:func:`landlab_sph.surface.gauge.line_flux_terms`); (m, 2)."""
+        st = self._store
+        if len(st) == 0:
+            return np.zeros((self._record.segments.shape[0], 2))
         self._ensure_forces()
-        return self._forces.line_discharges(self._store, segments)
+        dh = np.zeros(len(st)) if since is None else smoothing_length_changes(*since, st.ids, st["h"])
+        return self._forces.line_flux_terms(st, self._record.segments, dh)
+
+    def _gauge_moved(self, x, y, volume, h):
+        """Tell the record the kernel volume that particles appearing at x, y put across its lines."""
+        self._record.move(volume_moved_across(self._record.segments, x, y, volume, h, self._kind))
 
     @property
     def particles(self):
@@ -603,10 +616,12 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
                 if not guard.started or refined:  # after the births (not a gain), or a split or merge
                     guard.restart(*self.energy())
                 sub = min(stable, remaining, self._sediment.bed_time_step(stable))
-                self._record.before_substep(self._gauge_discharges)
+                self._record.before_substep(lambda: self._gauge_terms()[:, 0],
+                                            (self._store.ids.copy(), self._store["h"].copy()))
                 source = self._step(sub)
                 guard.check(*self.energy(), source=source)
-                self._record.after_substep(self._gauge_discharges(), sub)
+                q_end, shift = self._gauge_terms(self._record.since).T
+                self._record.after_substep(q_end, sub, shift)
                 remaining -= sub
             self._sediment.finish(dt, idle=max(remaining, 0.0))
             self._time = start + dt
@@ -653,7 +668,9 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
             ox, oy = self.runoff.jitter(nodes, self._dx, self._dy)
             x = self._grid.x_of_node[nodes] + ox
             y = self._grid.y_of_node[nodes] + oy
-            self._store.add(x=x, y=y, volume=volumes, h=min(self._eta * self._spacing, self._h_max))
+            h = min(self._eta * self._spacing, self._h_max)
+            self._store.add(x=x, y=y, volume=volumes, h=h)
+            self._gauge_moved(x, y, volumes, np.full(x.size, h))
             self._forces.valid = False
 
     def _share_depth(self):
@@ -730,6 +747,7 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         gone = where != OPEN
         if gone.any():
             self._removed += float(np.sum(st["volume"][gone]))
+            self._gauge_moved(st["x"][gone], st["y"][gone], -st["volume"][gone], st["h"][gone])
             self._sediment.leave(st["sediment"][gone], nearest_nodes(st["x"][gone], st["y"][gone], self._x0, self._y0,
                                                                      self._dx, self._dy, *self._shape))
             self._forces.remove(gone, st.ids)

@@ -18,7 +18,10 @@ from landlab import NodeStatus, RasterModelGrid
 from landlab_sph.components import ShallowWaterSPH
 from landlab_sph.engine.kernels import CUBIC, WENDLAND
 from landlab_sph.engine.nodes import OPEN, OUTLET, WALL
-from landlab_sph.surface.gauge import chord_integrals, check_segments, line_discharges, outlet_fence
+from landlab_sph.problems.setups import v_catchment_grid
+from landlab_sph.surface.gauge import (chord_integrals, check_segments, kernel_beyond_lines, line_discharges,
+                                      line_flux_terms, outlet_fence,
+                                      outlet_gauge_cells, smoothing_length_changes, hydrograph_jitter)
 
 KERNELS = (WENDLAND, CUBIC)
 
@@ -119,6 +122,54 @@ def test_uniform_flow_gives_depth_times_speed_times_length(kind):
     assert np.max(np.abs(q2 / (depth * un * length) - 1.0)) < 1e-3
 
 
+@pytest.mark.parametrize("kind", KERNELS)
+def test_the_shift_of_h_is_the_change_of_the_kernel_volume_inside_a_polygon(kind):
+    r"""Round a unit square (clockwise, normals inwards) the shift of a change
+    dh of h is :math:`-V\, dF/dh\, dh`, F the part of the particle's kernel
+    inside the square, by a central difference of F summed on a numpy grid
+    (midpoint rule, 2000^2 points): the divergence theorem holds for any
+    polygon, corners and segment ends included (measured within 4e-6)."""
+    square = np.array([[0.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 1.0], [1.0, 1.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0]])
+    cells = (np.arange(2000) + 0.5) / 2000
+    gx, gy = np.meshgrid(cells, cells)
+
+    def inside(px, py, h):
+        return np.sum(reference_kernel(kind, np.hypot(gx - px, gy - py), h)) / cells.size**2
+
+    for px, py, h in ((0.3, 0.5, 0.4), (0.15, 0.8, 0.3), (0.5, 0.5, 0.3)):  # an edge, a corner, all four edges
+        vol, dh = 0.7, 1e-3 * h
+        shift = line_flux_terms(square, np.array([px]), np.array([py]), np.array([vol]), np.array([h]),
+                                np.zeros(1), np.zeros(1), np.array([dh]), kind)[:, 1]
+        want = -vol * (inside(px, py, h + 0.5 * dh) - inside(px, py, h - 0.5 * dh))
+        assert math.fsum(shift) == pytest.approx(want, rel=1e-5, abs=1e-12 * vol)
+
+
+@pytest.mark.parametrize("kind", KERNELS)
+def test_the_kernel_beyond_a_polygon_against_a_brute_force_sum(kind):
+    """C = F - H round a unit square (normals inwards): F the part of the
+    kernel inside, summed on a numpy grid (midpoint rule, 4000^2 points over
+    [-0.5, 1.5]^2), H whether the centre is inside; for particles inside,
+    outside, at a corner, and 1 mm from an edge (measured within 2e-7)."""
+    square = np.array([[0.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 1.0], [1.0, 1.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0]])
+    cells = (np.arange(4000) - 1000 + 0.5) / 2000
+    gx, gy = np.meshgrid(cells, cells)
+    inside = (gx > 0.0) & (gx < 1.0) & (gy > 0.0) & (gy < 1.0)
+    cases = ((0.3, 0.5, 0.4), (0.15, 0.8, 0.3), (-0.1, 0.5, 0.3), (1.05, 1.1, 0.2), (0.5, 0.5, 0.3), (0.001, 0.4, 0.3))
+    px, py, h = (np.array(c) for c in zip(*cases))
+    got = kernel_beyond_lines(square, px, py, h, kind).sum(axis=0)
+    for k, (x, y, hk) in enumerate(cases):
+        w = reference_kernel(kind, np.hypot(gx - x, gy - y), hk) / 2000**2
+        assert got[k] == pytest.approx(np.sum(w[inside]) - float(0.0 < x < 1.0 and 0.0 < y < 1.0), abs=1e-6)
+
+
+def test_smoothing_length_changes_follow_the_ids():
+    """Matched by id whatever the order; 0 for a particle that was not there."""
+    got = smoothing_length_changes(np.array([7, 3, 5]), np.array([0.7, 0.3, 0.5]), np.array([5, 9, 7]),
+                                   np.array([0.55, 0.9, 0.75]))
+    assert np.allclose(got, [0.05, 0.0, 0.05], rtol=0.0, atol=1e-15)
+    assert not smoothing_length_changes(np.zeros(0, dtype=np.int64), np.zeros(0), np.array([1]), np.ones(1)).any()
+
+
 def test_same_bits_with_one_and_two_threads(tmp_path):
     script = r"""
 import sys, numpy as np, numba
@@ -140,6 +191,21 @@ print(numba.get_num_threads())
         assert res.stdout.strip() == str(n)
         out.append(np.load(path))
     assert np.array_equal(out[0], out[1])
+
+
+def test_jitter_is_the_noise_about_a_savitzky_golay_trend():
+    """The jitter measure against scipy's Savitzky-Golay filter (11 samples,
+    quadratic), and none for a quadratic hydrograph of any slope."""
+    from scipy.signal import savgol_filter
+
+    rng = np.random.default_rng(5)
+    t = np.arange(80.0)
+    q = 2.0 + np.sin(t / 9.0) + 0.05 * rng.normal(size=t.size)
+    want = np.std(np.diff(q - savgol_filter(q, 11, 2))) / q.max()
+    assert hydrograph_jitter(q) == pytest.approx(want, rel=1e-9)
+    assert hydrograph_jitter(1.0 + 0.3 * t + 0.01 * t**2) < 1e-12
+    with pytest.raises(ValueError, match="discharge: expected at least window = 11"):
+        hydrograph_jitter(q[:10])
 
 
 # ------------------------------------------------------------ outlet lines
@@ -241,27 +307,46 @@ def upstream_water(sph, x):
     return math.fsum(p["volume"].values[p["x"].values < x])
 
 
-def run_draining_channel():
+def kernel_water_beyond(sph, x_line):
+    r"""Water beyond the line x = ``x_line`` as the SPH depth field sees it
+    [m^3]: :math:`\sum_j V_j F_j`, F_j the part of particle j's kernel at
+    x > x_line, :math:`\int_{x_{line}}^\infty \int W\, dy\, dx`, by Simpson's
+    rule in numpy on the reference kernel (the walls along the channel mirror
+    the kernels' parts beyond them back, which leaves F_j as it is)."""
+    p = sph.particles
+    x, h, vol = p["x"].values, p["smoothing_length"].values, p["volume"].values
+    q = np.linspace(-2.0, 2.0, 801)  # offsets / h across the line, and along it
+    weights = np.ones(q.size)
+    weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
+    weights *= (q[1] - q[0]) / 3.0
+    r = np.hypot(q[:, None], q[None, :])
+    strip = reference_kernel(sph._kind, r, 1.0) @ weights  # the kernel of h = 1 integrated along the line
+    part = np.array([np.sum(weights * strip * (q * hj > x_line - xj)) for xj, hj in zip(x, h)])
+    return math.fsum(vol * np.clip(part, 0.0, 1.0))
+
+
+@pytest.fixture(scope="module")
+def draining_channel():
     """Water released in the upper two thirds of a channel (0.2 m deep), 40 s
-    of it running out: the component, its grid and the water upstream of x =
-    24.5 m and behind the outlet gauge at the start."""
+    of it running out: the component, its grid, and at the start the water
+    upstream of x = 24.5 m and the water beyond the outlet gauge line."""
     grid = channel()
     depth = grid.add_zeros("surface_water__depth", at="node")
     depth[grid.core_nodes] = np.where(grid.x_of_node[grid.core_nodes] < 20.0, 0.2, 0.0)  # dry near the outlet
-    line = [(27.5, 0.5), (27.5, 5.5)]
+    line = [(25.5, 0.5), (25.5, 5.5)]
     sph = ShallowWaterSPH(grid, mannings_n=0.03, gauges=[line, line[::-1], [(24.5, 0.5), (24.5, 5.5)]])
-    assert sph._record.fence.segments.tolist() == [[27.5, 0.5, 27.5, 5.5]]
-    start = zone_water(sph, grid), upstream_water(sph, 24.5)
+    assert sph._record.fence.segments.tolist() == [[25.5, 0.5, 25.5, 5.5]]  # 3 cells inside the outlets at x = 29 m
+    start = kernel_water_beyond(sph, 25.5), upstream_water(sph, 24.5)
     for _ in range(40):
         sph.run_one_step(1.0)
     return sph, grid, start
 
 
-def test_user_gauges_measure_the_water_that_crossed():
+def test_user_gauges_measure_the_water_that_crossed(draining_channel):
     """A user gauge on the outlet line reads the outlet gauge, reversed it
     reads the opposite, and one downstream of the water at the start passes,
-    within 1 % (measured -0.01 %), the water that left the part above it."""
-    sph, grid, (_, start_up) = run_draining_channel()
+    within 1 %, the water that left the part above it."""
+    sph, grid, (_, start_up) = draining_channel
     q = sph.outlet_hydrograph
     assert math.fsum(q["removal"]) == pytest.approx(sph.water_budget["removed"], rel=1e-12)
     g = sph.gauges
@@ -272,16 +357,16 @@ def test_user_gauges_measure_the_water_that_crossed():
     assert passed == pytest.approx(start_up - upstream_water(sph, 24.5), rel=1e-2)
 
 
-@pytest.mark.xfail(strict=True, reason="measured -6.8 %: particles reach the outlet cell thinning, their h "
-                   "grows past the cell between the gauge line and the outlet, and the part of their kernels still "
-                   "upstream of the line when they are removed never crosses it")
-def test_outlet_gauge_integrates_to_the_water_counted_out_of_a_draining_channel():
+def test_outlet_gauge_integrates_to_the_water_counted_out_of_a_draining_channel(draining_channel):
     """The gauge's time integral is the water counted out plus the change of
-    the water behind the gauge line, within 1 %."""
-    sph, grid, (start_zone, _) = run_draining_channel()
+    the water beyond the gauge line as the SPH depth field sees it, within
+    1 % (measured +0.06 %; with the change of h left out, +0.7 %; with the
+    line one cell inside the outlets, where the kernels of the particles
+    removed still reach back across it, -6.8 %)."""
+    sph, grid, (start, _) = draining_channel
     removed = sph.water_budget["removed"]
-    assert removed > 0.2 * sph.water_budget["added"]
-    crossed = math.fsum(sph.outlet_hydrograph["discharge"]) - (zone_water(sph, grid) - start_zone)
+    assert removed > 0.5 * sph.water_budget["added"]
+    crossed = math.fsum(sph.outlet_hydrograph["discharge"]) - (kernel_water_beyond(sph, 25.5) - start)
     assert crossed == pytest.approx(removed, rel=1e-2)
 
 
@@ -301,7 +386,84 @@ def test_outlet_gauge_of_runoff_in_channel_mode_integrates_to_the_outflow():
     q = sph.outlet_hydrograph
     removed = sph.water_budget["removed"]
     crossed = math.fsum(q["discharge"] * 10.0) - zone_water(sph, grid)
-    assert crossed == pytest.approx(removed, rel=1e-2)  # measured -0.16 %
+    assert crossed == pytest.approx(removed, rel=1e-2)  # measured +0.11 %
+
+
+@pytest.fixture(scope="module")
+def v_catchment_10m():
+    """Steady rain on the V-catchment of 10 m nodes (as in
+    test_shallow_water_runoff), 40 coupling steps of 60 s: the outlet
+    hydrograph over minutes 20-40 and Q_ss = rain x area."""
+    from landlab_sph.problems.v_catchment import RAIN_RATE, steady_discharge
+
+    grid = v_catchment_grid(10.0)
+    grid.add_field("water__unit_flux_in", np.full(grid.number_of_nodes, RAIN_RATE), at="node")
+    sph = ShallowWaterSPH(grid, channel_area_threshold=1e4, particle_spacing=5.0, runoff_particle_volume=2.88,
+                          mannings_n=0.015)
+    for _ in range(40):
+        sph.run_one_step(60.0)
+    q = sph.outlet_hydrograph
+    return q["discharge"][20:], q["removal"][20:], steady_discharge(RAIN_RATE, grid.core_nodes.size * grid.dx**2)
+
+
+@pytest.mark.slow
+def test_v_catchment_gauge_gives_the_steady_outflow(v_catchment_10m):
+    """The outlet gauge's mean over minutes 20-40 is rain x area within 2 %
+    (measured 1.0008 Q_ss; counted out 0.9997 Q_ss)."""
+    gauge, _, q_ss = v_catchment_10m
+    assert np.mean(gauge) == pytest.approx(q_ss, rel=2e-2)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured std 8.6 % of Q_ss (counted out: 8.8 %): the flow's own swing, "
+                   "not the gauge's; every bank node's store fills at the same rate and gives birth every second "
+                   "step, all together")
+def test_v_catchment_gauge_is_steady_within_two_percent(v_catchment_10m):
+    gauge, _, q_ss = v_catchment_10m
+    assert np.std(gauge) < 2e-2 * q_ss
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured 4.7 % of the peak (counted out: 8.7 %; the mean of 8 parallel "
+                   "lines 2-9 cells inside: 1.5 %): most of the noise has periods of 20-60 s, the flow's own surges, "
+                   "which no 10 s mean of a gauge takes out")
+def test_default_scene_hydrograph_jitter_is_below_one_percent_of_the_peak():
+    """`landlab-sph run`'s built-in scene: the jitter of the outlet hydrograph
+    (:func:`~landlab_sph.surface.gauge.hydrograph_jitter`: std of the first
+    difference about an 11-step Savitzky-Golay trend, over the peak; its rise
+    of 3 m3/s in ~15 steps gives 1.5 % on the first difference alone) below 1 %."""
+    from landlab_sph.job.driver import FloodRun
+    from landlab_sph.job.scene import load_scene
+
+    run = FloodRun(load_scene(None))
+    run.run()
+    assert hydrograph_jitter(run.sph.outlet_hydrograph["discharge"]) < 1e-2
+
+
+def test_outlet_gauge_of_the_cli_test_scene_integrates_to_the_outflow(tmp_path):
+    """The small valley scene of test_cli (10 x 14 nodes of 5 m, channel mode, particles of 0.31 m^3
+    born within a kernel's reach of the gauge line, 200 s of rain and 200 s of
+    recession): the gauge integrated, less the water beyond its line at the
+    end (the kernels' part beyond it, and the node stores there), is the
+    water counted out within 1 % (measured +0.21 %; without counting the
+    kernel volume that births and removals put across the line, -1.6 %)."""
+    from landlab.io import esri_ascii
+    from test_cli import tiny_scene, valley
+
+    from landlab_sph.job.driver import FloodRun
+    from landlab_sph.job.scene import load_scene
+
+    path = tmp_path / "valley.asc"
+    path.write_text(esri_ascii.dump(valley(), name="topographic__elevation"))
+    run = FloodRun(load_scene(tiny_scene(path)))
+    run.run()
+    sph = run.sph
+    (x_line, *_), = sph._record.fence.segments.tolist()  # one line across the valley
+    beyond = kernel_water_beyond(sph, x_line) + math.fsum(sph.runoff.store_at_node[sph._record.fence.zone.ravel()])
+    q = sph.outlet_hydrograph
+    removed = math.fsum(q["removal"]) * 20.0
+    assert removed == pytest.approx(sph.water_budget["removed"], rel=1e-12) and beyond > 0.05 * removed
+    assert math.fsum(q["discharge"]) * 20.0 - beyond == pytest.approx(removed, rel=1e-2)
 
 
 def test_gauges_without_lines_is_an_empty_table_over_the_steps(closed_box):

@@ -20,7 +20,7 @@ import numpy as np
 
 from landlab_sph.engine.kernels import SUPPORT
 from landlab_sph.engine.pairlist import query_pairs
-from landlab_sph.surface.gauge import line_discharges
+from landlab_sph.surface.gauge import line_flux_terms
 from landlab_sph.surface.swe import cell_means_at_nodes, pair_forces, pair_table, solve_smoothing_length
 from landlab_sph.surface.swe_pairs import SurfacePairs, motion_allowance
 from landlab_sph.surface.terrain import sample_bed
@@ -204,12 +204,13 @@ class SurfaceForces:
         self.valid = True
 
     # ------------------------------------------------ the field of the last pass
-    def line_discharges(self, store, segments):
-        """Discharge [m^3/s] through each of ``segments`` (m, 4) [m] of the particles of the last pass
-        (:func:`landlab_sph.surface.gauge.line_discharges`, wall ghosts included)."""
+    def line_flux_terms(self, store, segments, dh):
+        """Flux [m^3/s] through each of ``segments`` (m, 4) [m] of the particles of the last pass, and the
+        shift [m^3] of their smoothing lengths' change ``dh`` [m] (store order)
+        (:func:`landlab_sph.surface.gauge.line_flux_terms`, wall ghosts included); (m, 2)."""
         search, volume, h, combined = self.sorted
-        return line_discharges(segments, search[0][:, 0], search[0][:, 1], volume, h, combined(store["vx"], 1),
-                               combined(store["vy"], 2), self._kind)
+        return line_flux_terms(segments, search[0][:, 0], search[0][:, 1], volume, h, combined(store["vx"], 1),
+                               combined(store["vy"], 2), combined(dh, 0), self._kind)
 
     def cell_means(self, store, xy, dx, dy):
         """Depth [m] and velocity [m/s] averaged over the cells (dx x dy [m]) of the nodes at ``xy`` (k, 2) [m]

@@ -30,12 +30,18 @@ time integral of Q is the volume that crossed, smooth in time instead of in
 steps of one particle's volume.
 
 The gauges of the outlets (:func:`outlet_fence`) are the faces that fence off
-the open cells touching an outlet cell (even at a corner), one cell inside
-the outlets. A particle is removed when it enters an outlet cell, when part
-of its kernel may still be upstream of the lines (0.4 % of a Wendland
-particle of h = 0.75 cell; more for wider particles), and its h changes on
-the way (a thinning particle's kernel spreads back upstream): the time
-integral is the outflow only to within these.
+the open cells within :func:`outlet_gauge_cells` cells of an outlet cell (even
+at a corner). A particle is removed when it enters an outlet cell; the lines
+are far enough inside that the kernels of the particles removed there (h up
+to twice its starting value) mostly no longer reach back across them. Three
+things move kernel volume across a line besides the flux: the change of each
+particle's h (:func:`line_flux_terms`), and particles that appear (births) or
+disappear (removal at an outlet) with their kernels across it
+(:func:`kernel_beyond_lines`); counting all three, the time integral is the
+water counted out plus the change of the water behind the lines as the SPH
+depth field sees it (each particle's kernel volume on the outlets' side).
+Splits and merges (volume kept, kernels moved by a fraction of h) and standing
+water losses are not counted.
 
 Engine layer: numpy and numba only. The sums run in parallel over particles
 (each writes its own entry) and are added up serially: results do not depend
@@ -58,7 +64,9 @@ from landlab_sph.engine._numba import jit, jit_inline, pjit, prange
 from landlab_sph.engine.kernels import SUPPORT, kernel_w
 from landlab_sph.engine.nodes import OPEN, OUTLET
 
-__all__ = ["GAUSS_POINTS", "chord_integrals", "line_discharges", "check_segments", "OutletFence", "outlet_fence"]
+__all__ = ["GAUSS_POINTS", "chord_integrals", "line_flux_terms", "line_discharges", "kernel_beyond_lines",
+           "volume_moved_across", "smoothing_length_changes", "check_segments", "OutletFence", "outlet_fence",
+           "outlet_gauge_cells", "JITTER_WINDOW", "hydrograph_jitter"]
 
 GAUSS_POINTS = 8
 """Gauss-Legendre points per piece of a particle's chord (up to 4 pieces)."""
@@ -130,9 +138,144 @@ def chord_integrals(segments, x, y, h, kind):
 
 
 @pjit
+def line_flux_terms(segments, x, y, vol, h, vx, vy, dh, kind):
+    r"""The two terms of the volume through each segment: the flux
+    :math:`\sum_j V_j (\mathbf v_j \cdot \mathbf n) I_{sj}` [m^3/s] and the
+    shift :math:`\sum_j V_j I_{sj} e_{sj} \Delta h_j / h_j` [m^3] of a change
+    :math:`\Delta h_j` of the smoothing lengths, :math:`e_{sj}` the offset of
+    particle j from the segment's line towards its normal [m].
+
+    The volume of particle j's kernel on the normal side of a line (or in a
+    region whose other edges its support does not reach), F_j, moves with the
+    particle, :math:`\partial F_j / \partial t = (\mathbf v_j \cdot \mathbf n) I_{sj}`,
+    and with its smoothing length: :math:`W = h^{-2} w(r/h)` gives
+    :math:`\partial_h W = -h^{-1} \nabla \cdot ((\mathbf x - \mathbf x_j) W)`,
+    so by the divergence theorem :math:`\partial F_j / \partial h_j = -e_{sj} I_{sj} / h_j`
+    (the whole segment, not only an infinite line). A thinning particle
+    (h growing) spreads its kernel back across the line: without the shift,
+    the flux alone misses that volume. Returns an (m, 2) array.
+    """
+    m = segments.shape[0]
+    n = x.shape[0]
+    out = np.zeros((m, 2))
+    flux = np.zeros(n)
+    shift = np.zeros(n)
+    for s in range(m):
+        ax, ay = segments[s, 0], segments[s, 1]
+        length = math.hypot(segments[s, 2] - ax, segments[s, 3] - ay)
+        tx, ty = (segments[s, 2] - ax) / length, (segments[s, 3] - ay) / length
+        for j in prange(n):
+            flux[j] = 0.0
+            shift[j] = 0.0
+            un = vx[j] * ty - vy[j] * tx
+            if vol[j] != 0.0 and (un != 0.0 or dh[j] != 0.0):
+                ex, ey = x[j] - ax, y[j] - ay
+                weight = vol[j] * _chord(kind, ex, ey, tx, ty, length, h[j])
+                flux[j] = weight * un
+                shift[j] = weight * (ex * ty - ey * tx) * dh[j] / h[j]
+        total_flux = 0.0
+        total_shift = 0.0
+        for j in range(n):  # serial: the same sum at any thread count
+            total_flux += flux[j]
+            total_shift += shift[j]
+        out[s, 0] = total_flux
+        out[s, 1] = total_shift
+    return out
+
+
+@jit_inline
+def _mass_within(kind, r, h):
+    r""":math:`M(r) = 2\pi \int_0^r W(\rho, h) \rho\, d\rho`, the part of a
+    kernel within r (Gauss-Legendre on [0, min(r, h)] and [h, r], exact for
+    both kernels' piecewise polynomials)."""
+    reach = SUPPORT * h
+    if r >= reach:
+        return 1.0
+    total = 0.0
+    for p in range(2):
+        a = 0.0 if p == 0 else h
+        b = min(r, h) if p == 0 else r
+        if b > a:
+            width = b - a
+            for k in range(GAUSS_POINTS):
+                rho = a + _NODES[k] * width
+                total += _WEIGHTS[k] * kernel_w(kind, rho, h, 2) * rho * width
+    return 2.0 * math.pi * total
+
+
+@jit_inline
+def _beyond(kind, ex, ey, tx, ty, length, h):
+    r"""Particle j's share of :math:`F_j - H_j` from one segment (see
+    :func:`kernel_beyond_lines`), with :math:`(e_x, e_y) = \mathbf x_j - \mathbf a`:
+    :math:`\frac{e}{2\pi} \int (M(r) - 1) / r^2 ds` over the chord within the
+    support, the :math:`1/r^2` part by its arctangent."""
+    foot = ex * tx + ey * ty
+    off = ex * ty - ey * tx
+    e2 = off * off
+    reach = SUPPORT * h
+    if e2 >= reach * reach or off == 0.0:
+        return 0.0
+    half = math.sqrt(reach * reach - e2)
+    lo = max(-foot, -half)
+    hi = min(length - foot, half)
+    if hi <= lo:
+        return 0.0
+    inner = math.sqrt(h * h - e2) if e2 < h * h else 0.0
+    cuts = (-half, -inner, 0.0, inner, half)
+    total = 0.0
+    for p in range(4):
+        a = max(cuts[p], lo)
+        b = min(cuts[p + 1], hi)
+        if b > a:
+            width = b - a
+            for k in range(GAUSS_POINTS):
+                s = a + _NODES[k] * width
+                r2 = e2 + s * s
+                total += _WEIGHTS[k] * _mass_within(kind, math.sqrt(r2), h) / r2 * width
+    return (off * total - (math.atan(hi / off) - math.atan(lo / off))) / (2.0 * math.pi)
+
+
+@pjit
+def kernel_beyond_lines(segments, x, y, h, kind):
+    r""":math:`C_j = F_j - H_j` of each particle: F_j the part of its kernel
+    on the normal side of the segments, H_j whether its centre is there (1 or
+    0), for segments that bound a region (with boundaries its support does
+    not reach). By the divergence theorem with
+    :math:`\mathbf G = (\mathbf x - \mathbf x_j) M(r) / (2\pi r^2)`
+    (:math:`\nabla \cdot \mathbf G = W`),
+
+    .. math:: C_j = \sum_s \frac{e_{sj}}{2\pi} \int_s \frac{M(r) - 1}{r^2} ds,
+
+    :math:`e_{sj}` the offset of particle j from segment s towards its normal,
+    M(r) the part of the kernel within r. A particle that appears (a birth)
+    or disappears (removed at an outlet) with its kernel across a gauge line
+    moves :math:`V_j C_j` across it without crossing it. Returns each
+    segment's share, shape (m, n) (C_j is the sum over the segments)."""
+    m = segments.shape[0]
+    n = x.shape[0]
+    out = np.zeros((m, n))
+    for s in range(m):
+        ax, ay = segments[s, 0], segments[s, 1]
+        length = math.hypot(segments[s, 2] - ax, segments[s, 3] - ay)
+        tx, ty = (segments[s, 2] - ax) / length, (segments[s, 3] - ay) / length
+        for j in prange(n):
+            out[s, j] = _beyond(kind, x[j] - ax, y[j] - ay, tx, ty, length, h[j])
+    return out
+
+
+def volume_moved_across(segments, x, y, vol, h, kind):
+    r"""The volume [m^3] that particles appearing there (or, with the sign
+    reversed, disappearing) move across each segment without crossing it:
+    :math:`\sum_j V_j C_{sj}` (:func:`kernel_beyond_lines`); shape (m,)."""
+    if np.size(x) == 0:
+        return np.zeros(segments.shape[0])
+    return kernel_beyond_lines(segments, x, y, h, kind) @ np.asarray(vol, dtype=float)
+
+
 def line_discharges(segments, x, y, vol, h, vx, vy, kind):
     r"""Discharge :math:`Q_s = \sum_j V_j (\mathbf v_j \cdot \mathbf n_s) I_{sj}`
-    [m^3/s] through each segment.
+    [m^3/s] through each segment (the smoothing lengths held fixed; see
+    :func:`line_flux_terms` for their change).
 
     Parameters
     ----------
@@ -151,23 +294,22 @@ def line_discharges(segments, x, y, vol, h, vx, vy, kind):
     ndarray (m,)
         The discharge through each segment [m^3/s].
     """
-    m = segments.shape[0]
-    n = x.shape[0]
-    out = np.zeros(m)
-    part = np.zeros(n)
-    for s in range(m):
-        ax, ay = segments[s, 0], segments[s, 1]
-        length = math.hypot(segments[s, 2] - ax, segments[s, 3] - ay)
-        tx, ty = (segments[s, 2] - ax) / length, (segments[s, 3] - ay) / length
-        for j in prange(n):
-            un = vx[j] * ty - vy[j] * tx
-            part[j] = 0.0
-            if vol[j] != 0.0 and un != 0.0:
-                part[j] = vol[j] * un * _chord(kind, x[j] - ax, y[j] - ay, tx, ty, length, h[j])
-        total = 0.0
-        for j in range(n):  # serial: the same sum at any thread count
-            total += part[j]
-        out[s] = total
+    return line_flux_terms(segments, x, y, vol, h, vx, vy, np.zeros(np.shape(x)), kind)[:, 0].copy()
+
+
+def smoothing_length_changes(ids_before, h_before, ids, h):
+    """Change of the smoothing length [m] of each particle (ids ``ids``, now
+    ``h``) since a state of ids ``ids_before`` and ``h_before``; 0 for a
+    particle not in that state (born, split or merged since)."""
+    ids_before = np.asarray(ids_before)
+    order = np.argsort(ids_before, kind="stable")
+    known = ids_before[order]
+    out = np.zeros(np.shape(h))
+    if known.size == 0:
+        return out
+    at = np.minimum(np.searchsorted(known, ids), known.size - 1)
+    same = known[at] == ids
+    out[same] = np.asarray(h)[same] - np.asarray(h_before)[order][at[same]]
     return out
 
 
@@ -227,8 +369,9 @@ def outlet_fence(node_kind, x0, y0, dx, dy, cells=1):
     r"""The gauge lines ``cells`` cells inside the outlets, from the node kinds.
 
     The *zone* is the set of open cells within ``cells`` cells of an outlet
-    cell (``cells`` = 1: touching one, at a side or at a corner); the lines are the faces between zone cells and the other
-    open cells, merged into straight segments, with normals into the zone.
+    cell (``cells`` = 1: touching one, at a side or at a corner); the lines
+    are the faces between zone cells and the other open cells, merged into
+    straight segments, with normals into the zone.
     Every path of water from the open cells outside the zone to an outlet
     crosses them: a straight run of outlets on an edge gets a line one cell
     inside its inner faces, one cell longer at each end, closed by short
@@ -303,3 +446,49 @@ def outlet_fence(node_kind, x0, y0, dx, dy, cells=1):
         zone = np.zeros_like(outlet)
     return OutletFence(segments=seg, zone=zone)
 
+
+
+def outlet_gauge_cells(smoothing_length, spacing):
+    r"""How many cells inside the outlets their gauge lines go: the support
+    of a particle of twice the smoothing length ``smoothing_length`` [m] (a
+    thinning particle's), :math:`\lceil 2 \cdot 2 h / \Delta \rceil`, at least 1,
+    ``spacing`` the smaller node spacing [m]. Particles are removed in the
+    outlet cells; beyond this their kernels do not reach back across the line.
+
+    >>> outlet_gauge_cells(0.75, 1.0)   # the default h = 1.5 x half a cell
+    3
+    """
+    return max(1, int(math.ceil(2.0 * SUPPORT * smoothing_length / spacing - 1e-9)))
+
+
+JITTER_WINDOW = 11
+"""Samples of the local quadratic trend that :func:`hydrograph_jitter` takes out."""
+
+
+def hydrograph_jitter(discharge, window=JITTER_WINDOW):
+    r"""Step-to-step jitter of a hydrograph, as a fraction of its peak: the
+    standard deviation of the first difference of :math:`Q - \bar Q`, over
+    :math:`\max Q`, where :math:`\bar Q` is the hydrograph's own smooth trend,
+    a least-squares quadratic over ``window`` samples about each sample (a
+    Savitzky-Golay filter; the first and last half windows take the fit of the
+    window at their end). A hydrograph that rises or falls smoothly has no
+    jitter on this measure, whatever its slope (the first difference of Q
+    alone would count a steep rise as jitter).
+
+    >>> t = np.arange(100.0)
+    >>> print(f"{hydrograph_jitter(3.0 * (1.0 - np.exp(-t / 15.0))):.1e}")   # a smooth rise in 15 steps
+    1.9e-04
+    >>> print(f"{np.std(np.diff(3.0 * (1.0 - np.exp(-t / 15.0)))) / 3.0:.1e}")   # the first difference alone
+    1.5e-02
+    """
+    q = np.asarray(discharge, dtype=float)
+    n = q.size
+    if n < window or window < 3:
+        raise ValueError(f"discharge: expected at least window = {window} (>= 3) samples, got {n}")
+    half = window // 2
+    trend = np.empty(n)
+    for i in range(n):
+        lo = min(max(i - half, 0), n - window)
+        coef = np.polyfit(np.arange(lo, lo + window) - i, q[lo:lo + window], 2)
+        trend[i] = coef[-1]
+    return float(np.std(np.diff(q - trend)) / np.max(q))

@@ -1,9 +1,12 @@
 """The discharge record of the 2D model: the outlet hydrograph and the user's gauges.
 
 :class:`GaugeRecord` integrates the discharges through the gauge lines
-(:func:`landlab_sph.surface.gauge.line_discharges`, the user's lines and the
+(:func:`landlab_sph.surface.gauge.line_flux_terms`, the user's lines and the
 outlets' :func:`~landlab_sph.surface.gauge.outlet_fence`) over the sub-steps of
-a step, trapezoidal in time, and records their means over the step.
+a step, trapezoidal in time, with the shift of the change of h over each
+sub-step and the kernel volume that births and removals put across the lines
+(:func:`~landlab_sph.surface.gauge.volume_moved_across`), and records their
+means over the step.
 """
 
 import math
@@ -48,6 +51,7 @@ class GaugeRecord:
         self.zone_runoff = 0.0
         self._flow = np.zeros(self.segments.shape[0])
         self._q = None
+        self.since = None
 
     def start(self):
         """A new step: no volume through the lines yet, no zone runoff."""
@@ -61,15 +65,23 @@ class GaugeRecord:
         into_zone = self.fence.zone.ravel()[target] & (node_kind.ravel() != WALL)
         self.zone_runoff = float(np.sum(rate[into_zone])) * dx * dy * dt
 
-    def before_substep(self, discharges):
-        """The discharges [m^3/s] at the start of the first sub-step, from ``discharges()``."""
+    def before_substep(self, discharges, since):
+        """A sub-step starts: ``since`` (ids, h) of the particles now, kept as :attr:`since`
+        (taken before ``discharges()``, whose force pass may change h), and the
+        discharges [m^3/s] at the start of the first sub-step, from ``discharges()``."""
+        self.since = since
         if self._q is None:
             self._q = discharges()
 
-    def after_substep(self, q_end, dt):
-        """The discharges ``q_end`` [m^3/s] at the end of a sub-step of ``dt`` [s]: the volume through each line."""
-        self._flow += 0.5 * (self._q + q_end) * dt
+    def after_substep(self, q_end, dt, shift):
+        """The discharges ``q_end`` [m^3/s] at the end of a sub-step of ``dt`` [s] and the
+        ``shift`` [m^3] of the change of h in it: the volume through each line."""
+        self._flow += 0.5 * (self._q + q_end) * dt - shift
         self._q = q_end
+
+    def move(self, volume):
+        """Kernel volume [m^3] put across each line without crossing it (births: +, removals: -)."""
+        self._flow += volume
 
     def finish(self, time, dt, passed, removed):
         """Record the step of ``dt`` [s] ending at ``time`` [s]: the outlet discharge is the flow
