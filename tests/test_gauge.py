@@ -183,14 +183,16 @@ np.save(sys.argv[1], line_discharges(seg, x, y, np.abs(v[0]), h, v[1], v[2], 0))
 print(numba.get_num_threads())
 """
     out = []
-    for n in (1, 2):
+    # a first run fills numba's cache: a fresh compile and a cached load differ by ~3e-15 (measured), which
+    # is not the thread count's doing; both compared runs then load the same code
+    for n in (1, 1, 2):
         path = tmp_path / f"q{n}.npy"
         res = subprocess.run([sys.executable, "-c", script, str(path)], capture_output=True, text=True,
                              env={**os.environ, "NUMBA_NUM_THREADS": str(n)})
         assert res.returncode == 0, res.stderr
         assert res.stdout.strip() == str(n)
         out.append(np.load(path))
-    assert np.array_equal(out[0], out[1])
+    assert np.array_equal(out[1], out[2])
 
 
 def test_jitter_is_the_noise_about_a_savitzky_golay_trend():
