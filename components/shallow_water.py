@@ -598,9 +598,11 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         out_before = self._removed + self.runoff.passed
         passed_before = self.runoff.passed
         start = self._time
-        # each call starts from fresh pair lists, so that a run restarted from
+        # each call starts from a fresh force pass (fresh pair lists, and the
+        # sorted particles the gauges read), so that a run restarted from
         # save_state between calls continues bitwise
         self._forces.lists = None
+        self._forces.valid = False
         self._record.start()
         with step_kept_on_failure(self, restore):
             self._share_depth()

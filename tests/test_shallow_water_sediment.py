@@ -320,8 +320,8 @@ def test_adaptive_factor_bounds_every_step_of_an_eroding_flow():
     """Uniform flow (tau ~ 194 Pa) eroding at K_e = 1e-6 m/s/Pa, M up to 1e5,
     ``bed_change_fraction`` 0.1: measured from the bed exchange itself, no
     sub-step moves any node's bed by more than 0.1 of its depth (with the
-    fixed factor every step passes it), nearly every step's factor is
-    reduced, the budgets close.
+    fixed factor every step passes it), nearly every step is shortened to the
+    floor of a quarter of its CFL step and its factor reduced, the budgets close.
     With 5 mm of soil the adaptive run erodes only the soil."""
     kwds = dict(erosion_coefficient=1e-6, critical_shear_stress=100.0, settling_velocity=0.05,
                 morphological_factor=1e5, bed_change_fraction=0.1)
@@ -347,7 +347,10 @@ def test_adaptive_factor_bounds_every_step_of_an_eroding_flow():
     rec = sph.morphology
     assert len(ratios) == rec["steps"] >= 50
     assert max(ratios) <= 0.1 * (1.0 + 1e-12) and max(ratios) > 0.099
-    assert rec["limited_steps"] >= 0.9 * rec["steps"] and rec["steps_over_guard"] == 0
+    # the flow erodes too fast for a step of a quarter of the CFL step at M: nearly every step is
+    # shortened to that floor and its factor still reduced
+    assert rec["short_steps"] >= 0.85 * rec["steps"] and rec["limited_steps"] >= 0.85 * rec["steps"]
+    assert rec["steps_over_guard"] == 0
     assert rec["time"] < 1e5 * 2.0
     assert_sediment_closes(sph, z0)
 

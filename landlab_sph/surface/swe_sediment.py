@@ -409,6 +409,7 @@ class SuspendedSediment:
                        "largest_ratio": 0.0, "bed_rate": 0.0}
         self.worst_step_ratio = 0.0  # largest |dz per step| / depth seen since last reset
         self._depth_at_node = np.zeros(n_nodes)
+        self._offer = (np.inf, np.inf)  # the last bed_time_step and its CFL step [s]
 
     def copy_state(self):
         """What :meth:`restore_state` needs to undo a failed step."""
@@ -469,7 +470,9 @@ class SuspendedSediment:
         ero_n = share(fp, ero, n_nodes) if scale is None else share_limited(fp, ero, scale, n_nodes)
         dep_n = share(fp, dep, n_nodes)
         self._depth_at_node = node_mean(fp, depth, n_nodes)
-        short = dt >= self.bed_time_step()  # the bed set this step's length
+        offer, cfl_step = self._offer  # the bed set this step's length if its offer was the shortest
+        short = offer < cfl_step and dt >= offer
+        self._offer = (np.inf, np.inf)
         factor, ratio = self._step_factor(dep_n - ero_n)
         self.node_eroded += factor * ero_n
         self.node_deposited += factor * dep_n
@@ -503,9 +506,11 @@ class SuspendedSediment:
         step's rate, but not below :data:`BED_STEP_FLOOR` x ``cfl_step`` [s]
         (inf without a fraction or before any bed change)."""
         f, rate = self.params.bed_change_fraction, self.record["bed_rate"]
-        if f is None or not rate > 0.0:
-            return np.inf
-        return max(BED_STEP_SAFETY * f / (self.params.morphological_factor * rate), BED_STEP_FLOOR * cfl_step)
+        offer = np.inf
+        if f is not None and rate > 0.0:
+            offer = max(BED_STEP_SAFETY * f / (self.params.morphological_factor * rate), BED_STEP_FLOOR * cfl_step)
+        self._offer = (offer, cfl_step)
+        return offer
 
     def idle(self, dt):
         """``dt`` [s] without water: bed time passes at the full factor."""
