@@ -52,6 +52,7 @@ import warnings
 from pathlib import Path
 
 import numba
+from numpy import ndarray as _ndarray
 
 __all__ = [
     "jit", "jit_fast", "jit_inline", "pjit", "prange", "JIT_DISABLED", "num_threads", "clear_stale_cache", "is_cached",
@@ -167,15 +168,26 @@ class SizeDispatch:
 
     def build_for(self, *args, **kwargs):
         """The build that ``self(*args, **kwargs)`` calls: :attr:`serial` or :attr:`parallel`."""
-        size = 0
-        for a in args + tuple(kwargs.values()):
-            shape = getattr(a, "shape", None)
-            if shape:
-                size = max(size, shape[0])
-        return self.serial if size < PARALLEL_FROM else self.parallel
+        return self.parallel if _reaches(args, PARALLEL_FROM) or _reaches(kwargs.values(), PARALLEL_FROM) else self.serial
 
     def __call__(self, *args, **kwargs):
-        return self.build_for(*args, **kwargs)(*args, **kwargs)
+        # the choice inlined (it runs at every call: tens of thousands per run)
+        if _reaches(args, PARALLEL_FROM) or (kwargs and _reaches(kwargs.values(), PARALLEL_FROM)):
+            return self.parallel(*args, **kwargs)
+        return self.serial(*args, **kwargs)
+
+
+def _reaches(values, size):
+    """Whether an array among ``values`` has a first dimension of ``size`` or more."""
+    for a in values:
+        if type(a) is _ndarray:
+            if a.ndim and a.shape[0] >= size:
+                return True
+        else:
+            shape = getattr(a, "shape", None)
+            if shape and shape[0] >= size:
+                return True
+    return False
 
 
 if not JIT_DISABLED:
