@@ -440,8 +440,8 @@ def stable_time_step(h, depth, vx, vy, approach, ax, ay, bx, by, kappa, g, cfl, 
     whatever alpha: a pair at :math:`r \gg 0.1 \bar h` then closes by at most
     about CFL r per step, so that two particles cannot meet within a sub-step,
     where the depth of the one with the smaller h and its pair force would grow
-    many-fold unresolved; the larger of the two terms rather than their sum
-    costs 1.29x the sub-steps of the battery's fast 2D scenes instead of 1.41x),
+    many-fold unresolved; the larger of the two terms, not their sum: see
+    ``benchmarks/README.md``, wall ghosts and close encounters),
     :math:`\mathrm{CFL}\sqrt{\ell/|a|}` (forces, with
     :math:`\ell = \min(h, \Delta x)`), :math:`\mathrm{CFL}\, \Delta x / |v|`
     (a particle moves less than the grid spacing ``cell``, so that it stays
