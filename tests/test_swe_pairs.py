@@ -230,4 +230,5 @@ def test_caps_give_thin_water_room_and_isolated_water_the_maximum():
     before = dict(forces.counts)
     sph.run_one_step(0.1)
     counts = {k: forces.counts[k] - before[k] for k in before}
-    assert counts == {"passes": 1, "particle_passes": 9, "searches": 1, "capped": 0}
+    # a call's fresh pass (each call starts from one) and the sub-step's: one search, no rebuild at a cap
+    assert counts == {"passes": 2, "particle_passes": 18, "searches": 1, "capped": 0}
