@@ -8,7 +8,7 @@ module holds the state and lists the passes of one step.
 
 
 import numpy as np
-from landlab import Component, RasterModelGrid
+from landlab import Component
 
 from landlab_sph.components._budgets import sediment_budget, water_budget
 from landlab_sph.components._checkpoint import Checkpointed
@@ -17,12 +17,12 @@ from landlab_sph.components._docs import ADD_PARTICLES, SEDIMENT_BUDGET, WATER_B
 from landlab_sph.components._fields import grid_kept_on_failure, info, particle_dataset, step_kept_on_failure
 from landlab_sph.components._losses import SharedDepth, StandingWaterLosses
 from landlab_sph.components._runoff import GridRunoff
-from landlab_sph.components._surface_sediment import SurfaceSedimentExchange, sediment_keywords
-from landlab_sph.engine.kernels import KERNEL_CODES, kernel_code
+from landlab_sph.components._settings import shallow_water_settings
+from landlab_sph.components._surface_sediment import SurfaceSedimentExchange
 from landlab_sph.engine.particles import ParticleStore
 from landlab_sph.surface.swe import accelerations, energy, stable_time_step
 from landlab_sph.surface.forces import SurfaceForces
-from landlab_sph.surface.gauge import (check_segments, outlet_fence, outlet_gauge_cells, smoothing_length_changes,
+from landlab_sph.surface.gauge import (outlet_fence, outlet_gauge_cells, smoothing_length_changes,
                                       volume_moved_across)
 from landlab_sph.surface.hydrograph import GaugeRecord
 from landlab_sph.surface.refine import Refinement, refine_store
@@ -315,48 +315,10 @@ class ShallowWaterSPH(Checkpointed, Component):
         self._refinement = Refinement.from_keyword(refinement)
         self._parameters["refinement"] = None if self._refinement is None else self._refinement.as_dict()
         self._refinement_log = {"splits": 0, "merges": 0}
-        if not isinstance(grid, RasterModelGrid):
-            raise TypeError(f"grid: ShallowWaterSPH needs a RasterModelGrid, got {type(grid).__name__}")
-        # every check before anything is added to the grid
-        if "topographic__elevation" not in grid.at_node:
-            raise ValueError("topographic__elevation: required field missing at nodes")
-        checks.node_field(grid, "topographic__elevation")
-        initial_depth = checks.node_field(grid, "surface_water__depth", lo=0.0)
-        checks.node_field(grid, "soil__depth", lo=0.0)
-        self._dx, self._dy = float(grid.dx), float(grid.dy)
-        self._spacing = checks.number(
-            "particle_spacing", 0.5 * self._dx if particle_spacing is None else particle_spacing, lo=0.0,
-            lo_open=True, units="m",
-        )
-        self._mannings = checks.NodeParameter("mannings_n", mannings_n, grid, units="s/m**(1/3)")
-        self._n_node = self._mannings.at_node()
-        self._cfl = checks.number("cfl", cfl, lo=0.0, hi=1.0, lo_open=True)
-        self._eta = checks.number("smoothing_factor", smoothing_factor, lo=1.0, hi=2.0)
-        self._alpha = checks.number("artificial_viscosity", artificial_viscosity, lo=0.0)
-        self._h_max = checks.number(
-            "max_smoothing_length",
-            4.0 * self._eta * self._spacing if max_smoothing_length is None else max_smoothing_length,
-            lo=0.0, lo_open=True, units="m",
-        )
-        self._kind = kernel_code(checks.choice("kernel", kernel, sorted(KERNEL_CODES)))
-        self._skin = checks.number("neighbour_skin", neighbour_skin, lo=0.0)
-        self._list_steps = checks.number("neighbour_steps", neighbour_steps, lo=0.0)
-        self._g = checks.number("gravity", gravity, lo=0.0, lo_open=True, units="m/s**2")
-        sediment = sediment_keywords(
-            grid, erosion_coefficient=erosion_coefficient, critical_shear_stress=critical_shear_stress,
-            erosion_exponent=erosion_exponent, grain_size=grain_size, sediment_density=sediment_density,
-            settling_velocity=settling_velocity, sediment_diffusivity=sediment_diffusivity, porosity=porosity,
-            morphological_factor=morphological_factor, bed_change_fraction=bed_change_fraction,
-            near_bed_factor=near_bed_factor, bed_exchange=bed_exchange,
-        )
-        threshold = checks.number("channel_area_threshold", channel_area_threshold, lo=0.0, lo_open=True,
-                                  units="m**2", allow_none=True)
-        volume = checks.number(
-            "runoff_particle_volume", 0.1 * self._spacing**2 if runoff_particle_volume is None
-            else runoff_particle_volume, lo=0.0, lo_open=True, units="m**3",
-        )
-        seed = checks.integer("seed", seed, lo=0, allow_none=True)
-        gauge_lines = check_segments([] if gauges is None else gauges)
+        s = shallow_water_settings(grid, self._parameters)  # every check before anything is added to the grid
+        for name in ("dx", "dy", "spacing", "mannings", "n_node", "cfl", "eta", "alpha", "h_max", "kind", "skin",
+                     "list_steps", "g"):
+            setattr(self, "_" + name, s[name])
         self._shape = grid.shape
         self._node_kind = classify_nodes(grid.status_at_node, self._shape)
 
@@ -370,7 +332,7 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
             self._read_bed()
             cells = outlet_gauge_cells(min(self._eta * self._spacing, self._h_max), min(self._dx, self._dy))
-            self._record = GaugeRecord(gauge_lines, outlet_fence(self._node_kind, self._x0, self._y0, self._dx,
+            self._record = GaugeRecord(s["gauge_lines"], outlet_fence(self._node_kind, self._x0, self._y0, self._dx,
                                                                  self._dy, cells=cells))
 
             self._store = ParticleStore(_PARTICLE_FIELDS)
@@ -382,14 +344,14 @@ class ShallowWaterSPH(Checkpointed, Component):
                 steps=self._list_steps, alpha=self._alpha, g=self._g, walls=self._walls,
                 stable_step=self._stable_step, accelerations=self._accelerations,
             )
-            self._sediment = SurfaceSedimentExchange(grid, self._node_kind.ravel() == OPEN, self._g, **sediment)
-            self._runoff = GridRunoff(grid, self._node_kind, threshold, volume, seed)
+            self._sediment = SurfaceSedimentExchange(grid, self._node_kind.ravel() == OPEN, self._g, **s["sediment"])
+            self._runoff = GridRunoff(grid, self._node_kind, s["threshold"], s["volume"], s["seed"])
             self._losses = StandingWaterLosses(grid, infiltration_rate, evaporation_rate)
             self._shared = SharedDepth(grid, self._node_kind.ravel() == OPEN)
             self.initialize_output_fields()  # an existing surface_water__depth (the initial depth) stays
             restoring = getattr(self, "_restoring", False)  # from_state brings its own particles
-            if initial_depth is not None and np.any(initial_depth > 0.0) and not restoring:
-                self._seed_from_depth(initial_depth)
+            if s["initial_depth"] is not None and np.any(s["initial_depth"] > 0.0) and not restoring:
+                self._seed_from_depth(s["initial_depth"])
             self._update_grid_fields()
             self._shared.remember()
 
