@@ -51,10 +51,10 @@ class StandingWaterLosses:
         self.evaporated = 0.0
         """Water evaporated so far [m^3]."""
 
-    def apply(self, source, store, geometry, dt):
+    def apply(self, source, store, geometry, dt, ensure_depth):
         """Take the losses of ``dt`` [s] from the node stores of ``source`` and the
-        particle ``store`` (its ``volume`` and ``depth`` columns; ``depth`` must be
-        that of the current positions).
+        particle ``store`` (its ``volume`` and ``depth`` columns, at the depths of the
+        current positions: ``ensure_depth()`` makes them so, called only when columns lose).
 
         ``geometry`` is ``(x0, y0, dx, dy, nrows, ncols)``. Returns the boolean
         mask of the particles whose whole volume was lost (for the caller to
@@ -68,6 +68,7 @@ class StandingWaterLosses:
         self.evaporated += eva
         if len(store) == 0:
             return None
+        ensure_depth()
         f, e = (rate.at_particles(store["x"], store["y"], geometry, v) for rate, v in zip(self._rates,
                                                                                           (f_node, e_node)))
         volume = store["volume"]

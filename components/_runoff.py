@@ -79,6 +79,20 @@ class GridRunoff:
             return self.source.step(np.zeros(self._grid.number_of_nodes), dt)
         return self.source.step(self._grid.at_node["water__unit_flux_in"], dt)
 
+    def column_births(self, dt, record, node_kind):
+        """The runoff of ``dt`` [s] into the node stores (:meth:`step`) and its births as 2D columns: positions
+        x, y [m], uniform random in their node's cell, and volumes [m^3]. The runoff reaching the cells behind
+        the outlet gauge goes to ``record`` (:meth:`landlab_sph.surface.hydrograph.GaugeRecord.runoff_into_zone`)."""
+        nodes, volumes = self.step(dt)
+        dx, dy = float(self._grid.dx), float(self._grid.dy)
+        if "water__unit_flux_in" in self._grid.at_node:
+            record.runoff_into_zone(self._grid.at_node["water__unit_flux_in"], self.source.target, node_kind, dx, dy,
+                                    dt)
+        if nodes.size == 0:
+            return np.zeros(0), np.zeros(0), volumes
+        ox, oy = self.source.jitter(nodes, dx, dy)
+        return self._grid.x_of_node[nodes] + ox, self._grid.y_of_node[nodes] + oy, volumes
+
     def stacked_births(self, dt, spacing, bed_at, water_top):
         """The runoff of ``dt`` [s] into the node stores (:meth:`step`) and its births as 3D particles.
 

@@ -328,6 +328,7 @@ class ShallowWaterSPH(Checkpointed, Component):
             super().__init__(grid)
             self._x0 = float(grid.x_of_node[0])
             self._y0 = float(grid.y_of_node[0])
+            self._geometry = (self._x0, self._y0, self._dx, self._dy, *self._shape)
             self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy, wall_clearance(self._node_kind))
             self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
             self._read_bed()
@@ -567,9 +568,10 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         self._forces.valid = False
         self._record.start()
         with step_kept_on_failure(self, restore):
-            self._share_depth()
+            # others' changes of surface_water__depth (_losses.SharedDepth), runoff, infiltration and evaporation
+            self._drop_columns(self._shared.exchange(self.runoff, self._store, self._geometry, self._ensure_forces))
             self._births(dt)
-            self._lose_standing_water(dt)
+            self._drop_columns(self._losses.apply(self.runoff, self._store, self._geometry, dt, self._ensure_forces))
             remaining = dt
             guard = EnergyGuard(ENERGY_GUARD)
             while remaining > 1e-12 * dt and len(self._store):
@@ -622,51 +624,24 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
 
     # ------------------------------------------------------------- runoff
     def _births(self, dt):
-        """Runoff of ``dt`` [s] into the node stores; full stores give particles,
-        at rest, at uniform random points of their node's cell."""
-        nodes, volumes = self._runoff.step(dt)
-        if "water__unit_flux_in" in self._grid.at_node:  # runoff reaching the cells behind the outlet gauge
-            self._record.runoff_into_zone(self._grid.at_node["water__unit_flux_in"], self.runoff.target,
-                                          self._node_kind, self._dx, self._dy, dt)
-        if nodes.size:
-            ox, oy = self.runoff.jitter(nodes, self._dx, self._dy)
-            x = self._grid.x_of_node[nodes] + ox
-            y = self._grid.y_of_node[nodes] + oy
+        """Runoff of ``dt`` [s] into the node stores; full stores give particles, at rest
+        (:meth:`~landlab_sph.components._runoff.GridRunoff.column_births`)."""
+        x, y, volumes = self._runoff.column_births(dt, self._record, self._node_kind)
+        if x.size:
             h = min(self._eta * self._spacing, self._h_max)
             self._store.add(x=x, y=y, volume=volumes, h=h)
             self._gauge_moved(x, y, volumes, np.full(x.size, h))
             self._forces.valid = False
 
-    def _share_depth(self):
-        """Honour the changes other components made to ``surface_water__depth``
-        since the last step (:class:`~landlab_sph.components._losses.SharedDepth`);
-        the grains of columns whose water is all taken settle on the bed under them."""
-        st = self._store
-        gone = self._shared.exchange(self.runoff, st, (self._x0, self._y0, self._dx, self._dy, *self._shape),
-                                     self._ensure_forces)
-        if gone is not None:
-            self._drop_columns(gone)
-
     def _drop_columns(self, gone):
-        """After their volumes changed: strand the grains of the columns ``gone`` (and
-        those above the concentration bound) and remove those columns."""
-        st = self._store
+        """Strand the grains of the columns ``gone`` (a mask of those whose water was all taken; None: no
+        column changed) and of those above the concentration bound, and remove those columns."""
+        if gone is None:
+            return
         self._forces.valid = False
-        self._sediment.strand(st, gone)
+        self._sediment.strand(self._store, gone)
         if gone.any():
-            st.remove(gone)
-
-    def _lose_standing_water(self, dt):
-        """Infiltration and evaporation of ``dt`` [s] from the node stores and the
-        columns (at their depth at the start of the step); the grains of columns
-        that lose all their water, or that C would push above its bound, settle
-        on the bed under them."""
-        st = self._store
-        if len(st):
-            self._ensure_forces()
-        gone = self._losses.apply(self.runoff, st, (self._x0, self._y0, self._dx, self._dy, *self._shape), dt)
-        if gone is not None:
-            self._drop_columns(gone)
+            self._store.remove(gone)
 
     # ------------------------------------------------------------- the step
     def _accelerations(self, vx, vy):
@@ -680,8 +655,7 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         """Manning's n [s/m^(1/3)] of each particle: that of the node under it
         (:meth:`~landlab_sph.components._checks.NodeParameter.at_particles`), or the number given."""
         st = self._store
-        return self._mannings.at_particles(st["x"], st["y"], (self._x0, self._y0, self._dx, self._dy, *self._shape),
-                                           self._n_node)
+        return self._mannings.at_particles(st["x"], st["y"], self._geometry, self._n_node)
 
     def _step(self, dt):
         """One RATTLE sub-step ``dt`` [s] on the bed (:mod:`landlab_sph.surface.motion`).
@@ -705,36 +679,33 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         self._sediment.substep(st, *self._forces.pairs, self._n_manning, self._g, self._kind, dt)
         return moved or len(st) < n_before
 
+    def _is_open(self, x, y):
+        """Whether the points x, y [m] lie in open cells (not walls, outlets or outside)."""
+        return node_kinds_at(x, y, self._node_kind, self._x0, self._y0, self._dx, self._dy) == OPEN
+
     def _remove_at_outlets(self):
         st = self._store
-        where = node_kinds_at(st["x"], st["y"], self._node_kind, self._x0, self._y0, self._dx, self._dy)
-        gone = where != OPEN
+        gone = ~self._is_open(st["x"], st["y"])
         if gone.any():
             self._removed += float(np.sum(st["volume"][gone]))
             self._gauge_moved(st["x"][gone], st["y"][gone], -st["volume"][gone], st["h"][gone])
-            self._sediment.leave(st["sediment"][gone], nearest_nodes(st["x"][gone], st["y"][gone], self._x0, self._y0,
-                                                                     self._dx, self._dy, *self._shape))
+            self._sediment.leave(st["sediment"][gone], nearest_nodes(st["x"][gone], st["y"][gone], *self._geometry))
             self._forces.remove(gone, st.ids)
             st.remove(gone)
 
     def _refine(self):
-        """Split and merge particles (between sub-steps, on the depths of the
-        current positions); any change invalidates the forces and pair lists."""
+        """Split and merge particles (:func:`landlab_sph.surface.refine.refine_store`, between sub-steps, on the
+        depths of the current positions); any change invalidates the forces and pair lists."""
         if self._refinement is None or len(self._store) == 0:
             return False
         self._ensure_forces()
-
-        def is_open(x, y):
-            return node_kinds_at(x, y, self._node_kind, self._x0, self._y0, self._dx, self._dy) == OPEN
-
-        splits, merges = refine_store(self._store, self._refinement, self._spacing, self._g, self._kind, is_open,
-                                      self._h_max)
-        if splits or merges:
-            self._refinement_log["splits"] += splits
-            self._refinement_log["merges"] += merges
+        counts = refine_store(self._store, self._refinement, self._spacing, self._g, self._kind, self._is_open,
+                              self._h_max)
+        self._refinement_log = {key: self._refinement_log[key] + n for key, n in zip(("splits", "merges"), counts)}
+        if any(counts):
             self._forces.valid = False
             self._forces.lists = None
-        return bool(splits or merges)
+        return any(counts)
 
     def _ensure_forces(self):
         if not self._forces.valid:
