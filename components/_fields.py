@@ -16,8 +16,8 @@ import xarray as xr
 
 from landlab_sph.errors import SPHStepError
 
-__all__ = ["FIELDS", "WATER_OUTPUTS", "info", "units", "doc", "grid_kept_on_failure", "step_kept_on_failure",
-           "particle_dataset"]
+__all__ = ["FIELDS", "WATER_OUTPUTS", "info", "units", "doc", "write_water", "grid_kept_on_failure",
+           "step_kept_on_failure", "particle_dataset"]
 
 FIELDS = {
     "topographic__elevation": ("m", "Land surface topographic elevation"),
@@ -37,6 +37,15 @@ FIELDS = {
 
 WATER_OUTPUTS = ("surface_water__depth", "surface_water__velocity", "surface_water__discharge")
 """The node fields of the water that both components write after every step."""
+
+
+def write_water(grid, depth, speed, width):
+    """Write the :data:`WATER_OUTPUTS` at the nodes of ``grid``: ``depth`` [m], ``speed`` [m/s] and the
+    discharge depth x speed x ``width`` [m^3/s] (``width`` [m], the cell width across the flow)."""
+    at = grid.at_node
+    at["surface_water__depth"][:] = depth
+    at["surface_water__velocity"][:] = speed
+    at["surface_water__discharge"][:] = depth * speed * width
 
 
 def units(name):

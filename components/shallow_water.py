@@ -7,6 +7,8 @@ module holds the state and lists the passes of one step.
 """
 
 
+import copy
+
 import numpy as np
 from landlab import Component
 
@@ -14,7 +16,8 @@ from landlab_sph.components._budgets import sediment_budget, water_budget
 from landlab_sph.components._checkpoint import Checkpointed
 from landlab_sph.components import _checks as checks
 from landlab_sph.components._docs import ADD_PARTICLES, SEDIMENT_BUDGET, WATER_BUDGET, documented
-from landlab_sph.components._fields import grid_kept_on_failure, info, particle_dataset, step_kept_on_failure
+from landlab_sph.components._fields import (grid_kept_on_failure, info, particle_dataset, step_kept_on_failure,
+                                            write_water)
 from landlab_sph.components._losses import SharedDepth, StandingWaterLosses
 from landlab_sph.components._runoff import GridRunoff
 from landlab_sph.components._settings import shallow_water_settings
@@ -33,204 +36,138 @@ from landlab_sph.surface.terrain import (
 from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes, nearest_nodes
 from landlab_sph.surface.walls import node_kinds_at, wall_clearance
 
-_PARTICLE_FIELDS = {
-    "x": np.float64,
-    "y": np.float64,
-    "vx": np.float64,
-    "vy": np.float64,
-    "volume": np.float64,
-    "h": np.float64,
-    "depth": np.float64,
-    "omega": np.float64,
-    "fx": np.float64,  # pair force (covector) at the current position
-    "fy": np.float64,
-    "approach": np.float64,  # fastest pair approach max_j |mu_ij| in the last force pass [m/s]
-    "b": np.float64,
-    "bx": np.float64,
-    "by": np.float64,
-    "bxx": np.float64,
-    "bxy": np.float64,
-    "byy": np.float64,
-    "sediment": np.float64,  # grain volume carried [m^3]; C = sediment / volume
-    "h_growth": np.float64,  # relative change dh / h in the last force pass [-]
-    "from_split": np.int8,  # 1 for a daughter of a split (landlab_sph.surface.refine)
-}
+# the particle columns; fx, fy: pair force (covector) at the current position; approach: fastest pair approach
+# max_j |mu_ij| of the last force pass [m/s]; b..byy: the bed and its derivatives under the particle; sediment:
+# grain volume [m^3] (C = sediment / volume); h_growth: dh / h of the last force pass; from_split: 1 for a
+# daughter of a split (landlab_sph.surface.refine)
+_PARTICLE_FIELDS = {name: np.float64 for name in ("x", "y", "vx", "vy", "volume", "h", "depth", "omega", "fx", "fy",
+                                                  "approach", "b", "bx", "by", "bxx", "bxy", "byy", "sediment",
+                                                  "h_growth")} | {"from_split": np.int8}
 
 
 class ShallowWaterSPH(Checkpointed, Component):
     r"""Depth-averaged SPH of surface water moving on the terrain surface.
 
     Water is a set of particles, each a column of volume :math:`V_i` [m^3],
-    that slide on the surface z = b(x, y) given by the grid's
-    ``topographic__elevation`` (a C1 bicubic interpolant of it). The depth at a
-    particle is the SPH sum :math:`d_i = \sum_j V_j W(|x_i - x_j|, h_i)` with
+    that slide on the surface z = b(x, y), a C1 bicubic interpolant of the
+    grid's ``topographic__elevation``. The depth at a particle is the SPH sum
+    :math:`d_i = \sum_j V_j W(|x_i - x_j|, h_i)` with
     :math:`h_i = \eta \sqrt{V_i / d_i}` solved to consistency; the motion
-    follows the Lagrangian of columns on a curved surface, so that slopes of any
-    steepness are right (a frictionless particle on a plane of angle theta
-    accelerates at g sin(theta) along it), with Manning friction (implicit) and
-    artificial viscosity for bores. See :mod:`landlab_sph.surface.swe` for the equations.
+    follows the Lagrangian of columns on a curved surface (right on slopes of
+    any steepness), with Manning friction (implicit) and artificial viscosity
+    for bores (:mod:`landlab_sph.surface.swe`). The output fields at open nodes
+    are means over each node's cell: depth [m], volume-weighted mean speed
+    [m/s] and discharge depth x speed x dx [m^3/s]
+    (:func:`landlab_sph.surface.swe.cell_means_at_nodes`); closed and outlet
+    nodes read 0.
 
-    The output fields at open nodes are means over each node's cell: the depth
-    of the SPH field averaged over the cell [m], its volume-weighted mean
-    speed [m/s] and the discharge depth x speed x dx [m^3/s]
-    (:func:`landlab_sph.surface.swe.cell_means_at_nodes`); closed and outlet nodes
-    read 0.
-
-    Boundaries come from ``status_at_node``: CLOSED nodes are walls (mirror
-    particles restore the kernel next to them and particles are reflected off
-    them); FIXED_VALUE and FIXED_GRADIENT nodes are outlets, where particles
-    leave and are counted in ``water_budget["removed"]``. They are read when
-    the component is created; a later change of ``status_at_node`` is an error
-    at the next ``run_one_step`` (the bed, in contrast, may change between calls).
+    Boundaries come from ``status_at_node`` as it is at construction (a later
+    change is an error at the next ``run_one_step``; the bed may change
+    between calls): CLOSED nodes are walls (:mod:`landlab_sph.surface.walls`),
+    FIXED_VALUE and FIXED_GRADIENT nodes outlets, where particles leave and are
+    counted in ``water_budget["removed"]``.
 
     Sediment (on when ``erosion_coefficient`` > 0 or particles are added with
-    a ``concentration``): each particle carries a grain volume, C = grains /
-    water volume; the bed shear :math:`\tau = \rho g n^2 |V|^2 / d^{1/3}`
-    erodes :math:`J_e = K_e (\tau - \tau_c)^a` from the bed under it, grains
-    settle back at :math:`\beta v_s C` and C diffuses between particles
-    (:mod:`landlab_sph.surface.swe_sediment`). The bed changes by
-    ``morphological_factor`` times the net deposit / (1 - porosity) per cell
-    area, within the step (when the pending change passes half the guard
-    fraction of the water depth) and at its end; with ``soil__depth`` only
-    soil is eroded (:mod:`landlab_sph.components._surface_sediment`).
-    Particles leaving at outlets carry their grains into ``sediment_budget``'s
-    ``removed`` and into ``sediment__outflux`` [m^3/s] at the outlet node.
+    a ``concentration``): each particle carries a grain volume (C = grains /
+    water volume), eroded from the bed at :math:`J_e = K_e (\tau - \tau_c)^a`
+    with :math:`\tau = \rho g n^2 |V|^2 / d^{1/3}`, settling back at
+    :math:`\beta v_s C`, diffusing between particles and leaving at outlets
+    into ``sediment__outflux`` [m^3/s]; the bed moves by ``morphological_factor``
+    x net deposit / (1 - porosity) per cell area
+    (:mod:`landlab_sph.surface.swe_sediment`,
+    :mod:`landlab_sph.components._surface_sediment`).
 
-    Runoff: ``water__unit_flux_in`` [m/s] (written by the user, e.g. from
-    PrecipitationDistribution's ``rainfall__flux`` by
-    :func:`landlab_sph.job.forcing.rainfall_to_runoff`) fills a store per node
-    at the start of each step; a store holding ``runoff_particle_volume``
-    gives birth to a particle in its node's cell, or with
-    ``channel_area_threshold`` at the first channel node down the flow
-    receivers, the hillslope routing taking zero travel time
-    (:mod:`landlab_sph.components._runoff`; a FlowAccumulator run here works on
-    a private copy of the grid, which adds no field to yours).
-
-    Sharing the grid: ``surface_water__depth`` is ``inout``, as for
-    Landlab's OverlandFlow and SoilInfiltrationGreenAmpt. A decrease that
-    another component makes between two steps (e.g. infiltration) takes that
-    volume (decrease x cell area) from the particles over the node, and from
-    its runoff store if they hold less; an increase is put into the node's
-    runoff store and born as particles; ``water_budget`` counts them as
-    ``taken_by_grid`` and ``given_by_grid``
-    (:class:`landlab_sph.components._losses.SharedDepth`).
-
-    Gauges: :attr:`outlet_hydrograph` and :attr:`gauges` are the SPH volume
-    flux :math:`\sum_j V_j \mathbf v_j W_j` through gauge lines inside the
-    outlets, beyond the reach of the kernels of the particles removed there
-    (:func:`~landlab_sph.surface.gauge.outlet_gauge_cells`: 3 cells at the
-    default particle spacing), and the user's lines (:mod:`landlab_sph.surface.gauge`),
-    plus the change of the particles' h and the kernel volume that births and
-    removals put across them, after every sub-step, averaged over each
-    :meth:`run_one_step` (:mod:`landlab_sph.surface.hydrograph`).
+    Runoff ``water__unit_flux_in`` [m/s] fills a store per node; a store
+    holding ``runoff_particle_volume`` gives birth to a particle in its cell,
+    or in channel mode at the first channel node down the flow receivers
+    (:mod:`landlab_sph.components._runoff`). ``surface_water__depth`` is
+    ``inout``, as for OverlandFlow: another component's decrease of it between
+    steps takes water from the particles (then the node store), an increase is
+    born as particles (:class:`landlab_sph.components._losses.SharedDepth`).
+    :attr:`outlet_hydrograph` and :attr:`gauges` are the SPH volume flux
+    :math:`\sum_j V_j \mathbf v_j W_j` through gauge lines inside the outlets
+    and the user's lines (:mod:`landlab_sph.surface.gauge`,
+    :mod:`landlab_sph.surface.hydrograph`).
 
     Parameters
     ----------
     grid : RasterModelGrid
-        The grid; must have ``topographic__elevation`` at nodes. A
-        ``surface_water__depth`` already on it is the initial depth (filled
-        with particles on the seeding lattice); LOOPED boundaries and a grid
-        with every node CLOSED are refused.
+        Must have ``topographic__elevation`` at nodes; a ``surface_water__depth``
+        on it is the initial depth [m] (seeded on the particle lattice). LOOPED
+        boundaries and a grid with every node CLOSED are refused.
     particle_spacing : float, optional
-        Spacing of the particle lattice used to seed water [m]; default
-        ``grid.dx / 2``.
+        Spacing s of the seeding lattice [m]; default ``grid.dx / 2``.
     mannings_n : float, array or str, optional
-        Manning roughness [s/m^(1/3)], >= 0: a number, an array at nodes, or
-        the name of a node field (read again at every :meth:`run_one_step`);
-        each particle feels the n of the node whose cell holds it. 0 means
-        frictionless.
+        Manning roughness n [s/m^(1/3)], >= 0: a number, an array at nodes or a
+        node field's name (read again every step; so for every "float, array or
+        str" below), taken at the node under each particle; 0: frictionless.
     cfl : float, optional
-        Courant number in (0, 1] of the internal sub-steps.
+        Courant number in (0, 1] of the sub-steps.
     smoothing_factor : float, optional
-        :math:`\eta = h / \sqrt{V/d}`, in [1, 2] (default 1.5, ~28 neighbours;
-        2 gives ~50: a smaller lattice ripple of the depth, more work per sub-step).
+        :math:`\eta = h / \sqrt{V/d}` in [1, 2] (1.5: ~28 neighbours, 2: ~50).
     artificial_viscosity : float, optional
-        Artificial-viscosity coefficient alpha >= 0 (shock capturing).
+        Artificial-viscosity coefficient alpha >= 0.
     max_smoothing_length : float, optional
-        Largest smoothing length [m] (thin or lone particles); default
-        ``4 * smoothing_factor * particle_spacing``.
+        Largest h [m]; default ``4 * smoothing_factor * particle_spacing``.
     kernel : {"wendland", "cubic"}, optional
         Smoothing kernel.
-    neighbour_skin : float, optional
-        Relative skin s >= 0 of the pair lists: each particle may move by s /
-        2 of its support radius (or its support grow by as much) before the
-        lists are rebuilt (:mod:`landlab_sph.surface.swe_pairs`); 0 rebuilds
-        them every sub-step. Results depend on it only by round-off, and near
-        walls by the mirror images of a kept build.
-    neighbour_steps : float, optional
-        Sub-steps the pair lists are meant to last, >= 0: a moving particle's
-        allowance also covers the distance it would go in that many sub-steps,
-        up to half its support radius. 0: the skin alone.
+    neighbour_skin, neighbour_steps : float, optional
+        Relative skin s >= 0 of the pair lists and the sub-steps >= 0 they are
+        meant to last (:mod:`landlab_sph.surface.swe_pairs`); results depend on
+        them only by round-off (near walls, the mirrors of a kept build).
     gravity : float, optional
-        Gravitational acceleration [m/s^2].
+        g [m/s^2], > 0.
     erosion_coefficient : float, array or str, optional
-        K_e [m/s/Pa^a], >= 0 (a number, an array at nodes or a node field's
-        name, like ``mannings_n``); 0 everywhere (default): no erosion.
+        K_e [m/s/Pa^a], >= 0; 0 everywhere (default): no erosion.
     critical_shear_stress : float, array, str or None, optional
-        tau_c [Pa], >= 0 (likewise); default from ``grain_size`` by the
-        Shields curve, else 0.
+        tau_c [Pa], >= 0; default from ``grain_size`` (Shields), else 0.
     erosion_exponent : float, optional
-        a [-], > 0 (default 1).
+        a [-], > 0.
     grain_size : float, optional
-        Grain diameter D [m], > 0; gives v_s (Ferguson & Church 2004) and
-        tau_c (Shields) unless those are given.
+        Grain diameter D [m], > 0; gives v_s (Ferguson & Church 2004) and tau_c.
     sediment_density : float, optional
         Grain density [kg/m^3], > 1000.
     settling_velocity : float, optional
-        v_s [m/s], >= 0; overrides the grain-size law (default 0 without a grain size).
+        v_s [m/s], >= 0 (default: from ``grain_size``, else 0).
     sediment_diffusivity : float, optional
         Horizontal diffusivity of C [m^2/s], >= 0.
     porosity : float, optional
-        Bed porosity in [0, 1); C never exceeds 1 - porosity.
+        Bed porosity in [0, 1); C <= 1 - porosity.
     morphological_factor : float, optional
-        Bed change per step multiplier M, >= 1 (a warning when a step's bed
-        change passes 10% of the water depth).
+        Bed change multiplier M >= 1 (a warning when a step's change passes 10%
+        of the water depth).
     bed_change_fraction : float or None, optional
-        None (default): every step uses M. A fraction f in (0, 1): each
-        hydrodynamic step is shortened (to no less than a quarter of its CFL
-        step) so that its bed change at the full factor M stays within f times
-        the water depth at every node, and a step whose change still passes it
-        uses the largest factor in [1, M] that keeps it within;
-        :attr:`morphology` gives the bed-evolution time represented.
+        f in (0, 1): steps are shortened (to >= 1/4 of the CFL step), then M
+        reduced (within [1, M]), so that a step's bed change stays within f x
+        depth; :attr:`morphology` records it. None: always M.
     near_bed_factor : float, optional
-        beta >= 1: near-bed over depth-averaged concentration in the deposition
-        rate beta v_s C (1: a well-mixed column).
+        beta >= 1 in the deposition rate :math:`\beta v_s C`.
     bed_exchange : {"node", "footprint"}, optional
-        Where a particle's erosion and deposition act: "node" (default), the
-        node under it (the nearest open node if that is a wall or an outlet);
-        "footprint", the open nodes of its kernel footprint, weighted by
+        Where a particle erodes and deposits: the open node under it, or the
+        open nodes of its kernel footprint, weighted by
         :math:`W(|x_i - x_n|, \max(h_i, \Delta/\sqrt 2))` normalised
-        (:mod:`landlab_sph.surface.footprint`), for particles wider than a cell.
+        (:mod:`landlab_sph.surface.footprint`).
     channel_area_threshold : float or None, optional
-        Drainage area [m^2] from which a node is a channel node (channel
-        mode); None (default): particles are born where runoff falls. A
-        changed bed reroutes (by a FlowAccumulator run here, on a private copy
-        of the grid, if the flow fields were not on the grid at construction;
-        otherwise the grid's fields are read again: rerun your FlowAccumulator first).
+        Drainage area [m^2] from which a node is a channel node; None: births
+        where the runoff falls. Routing: the grid's FlowAccumulator fields if
+        there at construction (rerun it after a bed change), else a private one.
     runoff_particle_volume : float, optional
-        Volume of each particle born from runoff [m^3]; default
-        ``0.1 m * particle_spacing**2`` (a 10 cm column on the seeding lattice).
+        Volume of a runoff birth [m^3]; default ``0.1 m * particle_spacing**2``.
     seed : int or None, optional
-        Seed (>= 0) of the random positions of new particles inside their
-        cells; None draws a fresh one.
+        Seed >= 0 of the births' random positions; None: a fresh one.
     infiltration_rate, evaporation_rate : float, array or str, optional
-        Loss rates f, e of standing water depth [m/s], >= 0 (a number, an
-        array at nodes or a node field's name). At the start of each step a
-        column of volume V and depth d loses :math:`\min(V, (f + e) (V/d)
-        \Delta t)`, a node store :math:`\min(S, (f + e) \Delta x \Delta y
-        \Delta t)` (:mod:`landlab_sph.surface.losses`); grains left without
-        water settle on the bed. Default 0.
+        Loss rates f, e of standing water depth [m/s], >= 0: a column loses
+        :math:`\min(V, (f + e) (V/d) \Delta t)`, a node store
+        :math:`\min(S, (f + e) \Delta x \Delta y \Delta t)` per step
+        (:mod:`landlab_sph.surface.losses`); grains left without water settle.
     gauges : sequence of segments, optional
-        Cross-sections ``[(x0, y0), (x1, y1)]`` [m] where :attr:`gauges`
-        records the discharge, positive to the right of (x0, y0) -> (x1, y1).
+        Lines ``[(x0, y0), (x1, y1)]`` [m] of :attr:`gauges`, discharge positive
+        to the right of (x0, y0) -> (x1, y1).
     refinement : None, bool, dict or Refinement, optional
-        Particle splitting and merging between sub-steps
-        (:mod:`landlab_sph.surface.refine`): None or False (default) off; True
-        with the defaults of :class:`~landlab_sph.surface.refine.Refinement`;
-        a dict of its fields (``split_depth_ratio``, ``merge_depth_ratio``,
-        ``merge_froude_number``, ``min_particle_volume``,
-        ``max_particle_volume``). Volume, momentum and sediment are conserved
-        to round-off; :attr:`refinement_log` counts the splits and merges.
+        Particle splitting and merging (:class:`landlab_sph.surface.refine.Refinement`:
+        True its defaults, a dict its fields); None or False (default): off.
+        Volume, momentum and sediment are conserved to round-off;
+        :attr:`refinement_log` counts them.
 
     Examples
     --------
@@ -599,26 +536,18 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
     def _kept(self):
         """A function that puts the state of now back: particles, clock, budgets, bed, sediment, runoff,
         losses, hydrograph and refinement log (the forces stay those of the positions; the lists are rebuilt)."""
-        saved = (self._store.copy(), self._time, self._removed, self._z_read.copy(), self._coef, self._kappa)
-        forces_valid = self._forces.valid  # the store's forces are those of its positions: kept on a failure
-        n_hydrograph = len(self._record)
-        sed_saved = self._sediment.save()
-        runoff_saved = self._runoff.get_state()
-        losses_saved = self._losses.get_state()
-        shared_saved = self._shared.get_state()
-        log_saved = dict(self._refinement_log)
+        saved = {name: copy.copy(getattr(self, name))
+                 for name in ("_time", "_removed", "_z_read", "_coef", "_kappa", "_refinement_log")}
+        parts = [(self._store.restore, self._store.copy()), (self._sediment.restore, self._sediment.save())] + [
+            (part.set_state, part.get_state()) for part in (self._runoff, self._losses, self._shared)]
+        forces_valid, n_hydrograph = self._forces.valid, len(self._record)
 
         def restore():
-            self._store.restore(saved[0])
-            self._sediment.restore(sed_saved)
-            self._runoff.set_state(runoff_saved)
-            self._losses.set_state(losses_saved)
-            self._shared.set_state(shared_saved)
-            self._time, self._removed, self._z_read, self._coef, self._kappa = saved[1:]
+            for put_back, state in parts:
+                put_back(state)
+            vars(self).update(saved)
             self._record.trim(n_hydrograph)
-            self._refinement_log = log_saved
-            self._forces.valid = forces_valid  # no new force pass, which would re-sort the particles
-            self._forces.lists = None
+            self._forces.valid, self._forces.lists = forces_valid, None  # no new force pass (it would re-sort)
 
         return restore
 
@@ -727,18 +656,11 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
 
     # ------------------------------------------------------------ grid output
     def _update_grid_fields(self):
-        grid = self._grid
-        depth = grid.at_node["surface_water__depth"]
-        speed = grid.at_node["surface_water__velocity"]
-        discharge = grid.at_node["surface_water__discharge"]
-        if len(self._store) == 0:
-            depth[:] = speed[:] = discharge[:] = 0.0
-            return
-        self._ensure_forces()
-        nodes = np.flatnonzero(self._node_kind.ravel() == OPEN)
-        xy = np.column_stack([grid.x_of_node[nodes], grid.y_of_node[nodes]])
-        d, ux, uy = (np.zeros(grid.number_of_nodes) for _ in range(3))
-        d[nodes], ux[nodes], uy[nodes] = self._forces.cell_means(self._store, xy, self._dx, self._dy)
-        depth[:] = d
-        speed[:] = np.hypot(ux, uy)
-        discharge[:] = d * speed * self._dx
+        """Write the cell means of the water at the open nodes, 0 elsewhere (:func:`~._fields.write_water`)."""
+        d, ux, uy = (np.zeros(self._grid.number_of_nodes) for _ in range(3))
+        if len(self._store):
+            self._ensure_forces()
+            nodes = np.flatnonzero(self._node_kind.ravel() == OPEN)
+            xy = np.column_stack([self._grid.x_of_node[nodes], self._grid.y_of_node[nodes]])
+            d[nodes], ux[nodes], uy[nodes] = self._forces.cell_means(self._store, xy, self._dx, self._dy)
+        write_water(self._grid, d, np.hypot(ux, uy), self._dx)

@@ -21,7 +21,8 @@ from landlab_sph.components import _checks as checks
 from landlab_sph.components._docs import (
     ADD_PARTICLES, SEDIMENT_BUDGET, WATER_BUDGET, documented,
 )
-from landlab_sph.components._fields import grid_kept_on_failure, info, particle_dataset, step_kept_on_failure
+from landlab_sph.components._fields import (grid_kept_on_failure, info, particle_dataset, step_kept_on_failure,
+                                            write_water)
 from landlab_sph.components._runoff import GridRunoff, stack_volume
 from landlab_sph.components._sediment_3d import BedExchange3D, sediment_keywords
 from landlab_sph.engine.particles import ParticleStore
@@ -527,12 +528,8 @@ class WaterSedimentSPH3D(Checkpointed, Component):
         return top
 
     def _write_water_fields(self):
-        at = self._grid.at_node
-        st = self._store
-        volume, speed = self._bed.columns(st["pos"], st["vel"], self._vref)
-        at["surface_water__depth"][:] = volume / self._cell_area
-        at["surface_water__velocity"][:] = speed
-        at["surface_water__discharge"][:] = volume / self._cell_area * speed * 0.5 * (self._dx + self._dy)
+        volume, speed = self._bed.columns(self._store["pos"], self._store["vel"], self._vref)
+        write_water(self._grid, volume / self._cell_area, speed, 0.5 * (self._dx + self._dy))
 
     # ---------------------------------------------------------------- outputs
     @property
