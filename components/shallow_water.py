@@ -25,8 +25,7 @@ from landlab_sph.components._surface_sediment import SurfaceSedimentExchange
 from landlab_sph.engine.particles import ParticleStore
 from landlab_sph.surface.swe import accelerations, energy, stable_time_step
 from landlab_sph.surface.forces import SurfaceForces
-from landlab_sph.surface.gauge import (outlet_fence, outlet_gauge_cells, smoothing_length_changes,
-                                      volume_moved_across)
+from landlab_sph.surface.gauge import outlet_fence, outlet_gauge_cells
 from landlab_sph.surface.hydrograph import GaugeRecord
 from landlab_sph.surface.refine import Refinement, refine_store
 from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_within_walls, half_kick
@@ -215,38 +214,14 @@ class ShallowWaterSPH(Checkpointed, Component):
     )
 
     def __init__(
-        self,
-        grid,
-        *,
-        particle_spacing=None,
-        mannings_n=0.03,
-        cfl=0.3,
-        smoothing_factor=1.5,
-        artificial_viscosity=0.5,
-        max_smoothing_length=None,
-        kernel="wendland",
-        neighbour_skin=0.1,
-        neighbour_steps=10,
-        gravity=9.81,
-        erosion_coefficient=0.0,
-        critical_shear_stress=None,
-        erosion_exponent=1.0,
-        grain_size=None,
-        sediment_density=2650.0,
-        settling_velocity=None,
-        sediment_diffusivity=0.0,
-        porosity=0.4,
-        morphological_factor=1.0,
-        bed_change_fraction=None,
-        near_bed_factor=1.0,
-        bed_exchange="node",
-        channel_area_threshold=None,
-        runoff_particle_volume=None,
-        seed=0,
-        infiltration_rate=0.0,
-        evaporation_rate=0.0,
-        gauges=None,
-        refinement=None,
+        self, grid, *, particle_spacing=None, mannings_n=0.03, cfl=0.3, smoothing_factor=1.5,
+        artificial_viscosity=0.5, max_smoothing_length=None, kernel="wendland", neighbour_skin=0.1,
+        neighbour_steps=10, gravity=9.81,
+        erosion_coefficient=0.0, critical_shear_stress=None, erosion_exponent=1.0, grain_size=None,
+        sediment_density=2650.0, settling_velocity=None, sediment_diffusivity=0.0, porosity=0.4,
+        morphological_factor=1.0, bed_change_fraction=None, near_bed_factor=1.0, bed_exchange="node",
+        channel_area_threshold=None, runoff_particle_volume=None, seed=0, infiltration_rate=0.0,
+        evaporation_rate=0.0, gauges=None, refinement=None,
     ):
         self._parameters = {k: v for k, v in locals().items() if k not in ("self", "grid", "__class__")}
         self._refinement = Refinement.from_keyword(refinement)
@@ -270,13 +245,10 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
             self._read_bed()
             cells = outlet_gauge_cells(min(self._eta * self._spacing, self._h_max), min(self._dx, self._dy))
-            self._record = GaugeRecord(s["gauge_lines"], outlet_fence(self._node_kind, self._x0, self._y0, self._dx,
-                                                                 self._dy, cells=cells))
-
+            fence = outlet_fence(self._node_kind, self._x0, self._y0, self._dx, self._dy, cells=cells)
+            self._record = GaugeRecord(s["gauge_lines"], fence)
             self._store = ParticleStore(_PARTICLE_FIELDS)
-            self._time = 0.0
-            self._added = 0.0
-            self._removed = 0.0
+            self._time = self._added = self._removed = 0.0
             self._forces = SurfaceForces(
                 smoothing_factor=self._eta, kernel=self._kind, max_smoothing_length=self._h_max, skin=self._skin,
                 steps=self._list_steps, alpha=self._alpha, g=self._g, walls=self._walls,
@@ -294,13 +266,15 @@ class ShallowWaterSPH(Checkpointed, Component):
             self._shared.remember()
 
     # ------------------------------------------------------------------ input
-    def _read_bed(self):
-        z = checks.node_field(self._grid, "topographic__elevation")
-        z = z.reshape(self._shape).copy()
-        z = fill_solid(z, self._node_kind == WALL)
+    def _read_bed(self, reread=True):
+        """Fit the bed interpolant and its curvature bound to the elevation (walls filled); ``reread``: it is the
+        elevation read at the start of a step (a change from it reroutes the runoff)."""
+        z = fill_solid(checks.node_field(self._grid, "topographic__elevation").reshape(self._shape).copy(),
+                       self._node_kind == WALL)
         self._coef = bicubic_coefficients(z, self._dx, self._dy)
         self._kappa = curvature_bound(self._coef, self._dx, self._dy)
-        self._z_read = np.array(self._grid.at_node["topographic__elevation"], dtype=float)
+        if reread:
+            self._z_read = np.array(self._grid.at_node["topographic__elevation"], dtype=float)
 
     def _seed_from_depth(self, depth):
         """Particles on the lattice of spacing ``particle_spacing`` over the wet open cells
@@ -376,18 +350,10 @@ class ShallowWaterSPH(Checkpointed, Component):
         return self._record.dataset()
 
     def _gauge_terms(self, since=None):
-        """Flux [m^3/s] now through the user's gauges, then the outlets' gauge lines, and the shift [m^3] of
-        the change of h since ``since`` (ids, h) (:func:`landlab_sph.surface.gauge.line_flux_terms`); (m, 2)."""
-        st = self._store
-        if len(st) == 0:
-            return np.zeros((self._record.segments.shape[0], 2))
-        self._ensure_forces()
-        dh = np.zeros(len(st)) if since is None else smoothing_length_changes(*since, st.ids, st["h"])
-        return self._forces.line_flux_terms(st, self._record.segments, dh)
-
-    def _gauge_moved(self, x, y, volume, h):
-        """Tell the record the kernel volume that particles appearing at x, y put across its lines."""
-        self._record.move(volume_moved_across(self._record.segments, x, y, volume, h, self._kind))
+        """The gauges' terms of now (:meth:`landlab_sph.surface.hydrograph.GaugeRecord.flux_terms`)."""
+        if len(self._store):
+            self._ensure_forces()
+        return self._record.flux_terms(self._store, self._forces.line_flux_terms, since)
 
     @property
     def particles(self):
@@ -469,19 +435,15 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         Raises
         ------
         ValueError
-            If dt is not a finite number > 0, ``status_at_node`` changed since
-            construction, or the elevation, soil depth, runoff rate or water
-            depth has non-finite (or negative) values; nothing is changed.
+            If dt is not a finite number > 0, ``status_at_node`` changed since construction, or the
+            elevation, soil depth, runoff rate or water depth has non-finite (or negative) values; nothing
+            is changed.
         landlab_sph.SPHStepError
-            If anything fails within the step (a non-finite or unstable
-            state, or an error of the engine, its ``__cause__``); particles,
-            budgets, clock and grid fields are then as they were before the
-            call. Unstable includes energy from nowhere: the energy grew, over
-            the sub-steps with no source of energy (particles leaving at
-            outlets, a bed change; friction and viscosity only take energy
-            away), by more than ``ENERGY_GUARD`` (0.5) of the largest kinetic
-            plus hydrostatic energy of the call
-            (:class:`landlab_sph.surface.motion.EnergyGuard`).
+            If anything fails within the step (a non-finite or unstable state, or an error of the engine,
+            its ``__cause__``); particles, budgets, clock and grid fields are then as they were before the
+            call. Unstable includes energy from nowhere: a growth, over sub-steps with no energy source
+            (outlets, a bed change), by more than ``ENERGY_GUARD`` (0.5) of the call's largest kinetic plus
+            hydrostatic energy (:class:`landlab_sph.surface.motion.EnergyGuard`).
         """
         dt = checks.number("dt", dt, lo=0.0, lo_open=True, units="s")
         checks.unchanged_status("ShallowWaterSPH", self._grid.status_at_node, self._status_read)
@@ -559,7 +521,7 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         if x.size:
             h = min(self._eta * self._spacing, self._h_max)
             self._store.add(x=x, y=y, volume=volumes, h=h)
-            self._gauge_moved(x, y, volumes, np.full(x.size, h))
+            self._record.move(x, y, volumes, np.full(x.size, h), self._kind)
             self._forces.valid = False
 
     def _drop_columns(self, gone):
@@ -574,10 +536,10 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
 
     # ------------------------------------------------------------- the step
     def _accelerations(self, vx, vy):
+        """The particles' accelerations [m/s^2] at velocities vx, vy (:func:`landlab_sph.surface.swe.accelerations`)."""
         st = self._store
-        return accelerations(
-            st["fx"], st["fy"], st["depth"], st["bx"], st["by"], st["bxx"], st["bxy"], st["byy"], vx, vy, self._g
-        )
+        return accelerations(st["fx"], st["fy"], st["depth"], st["bx"], st["by"], st["bxx"], st["bxy"], st["byy"],
+                             vx, vy, self._g)
 
     @property
     def _n_manning(self):
@@ -617,7 +579,7 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         gone = ~self._is_open(st["x"], st["y"])
         if gone.any():
             self._removed += float(np.sum(st["volume"][gone]))
-            self._gauge_moved(st["x"][gone], st["y"][gone], -st["volume"][gone], st["h"][gone])
+            self._record.move(st["x"][gone], st["y"][gone], -st["volume"][gone], st["h"][gone], self._kind)
             self._sediment.leave(st["sediment"][gone], nearest_nodes(st["x"][gone], st["y"][gone], *self._geometry))
             self._forces.remove(gone, st.ids)
             st.remove(gone)
@@ -632,8 +594,7 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
                               self._h_max)
         self._refinement_log = {key: self._refinement_log[key] + n for key, n in zip(("splits", "merges"), counts)}
         if any(counts):
-            self._forces.valid = False
-            self._forces.lists = None
+            self._forces.valid, self._forces.lists = False, None
         return any(counts)
 
     def _ensure_forces(self):
@@ -649,9 +610,7 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         elevation last read at the start of the step is kept, so that the next
         step also reroutes the runoff (births happen only at the start of a step)."""
         self._sediment.move_bed()
-        z_read = self._z_read
-        self._read_bed()
-        self._z_read = z_read
+        self._read_bed(reread=False)
         self._forces.valid = False
 
     # ------------------------------------------------------------ grid output

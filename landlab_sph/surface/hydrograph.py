@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 
 from landlab_sph.engine.nodes import WALL
+from landlab_sph.surface.gauge import smoothing_length_changes, volume_moved_across
 
 __all__ = ["GaugeRecord"]
 
@@ -79,9 +80,20 @@ class GaugeRecord:
         self._flow += 0.5 * (self._q + q_end) * dt - shift
         self._q = q_end
 
-    def move(self, volume):
-        """Kernel volume [m^3] put across each line without crossing it (births: +, removals: -)."""
-        self._flow += volume
+    def move(self, x, y, volume, h, kind):
+        """Particles of ``volume`` [m^3] and smoothing length ``h`` [m] appear at x, y [m] (births: volume > 0)
+        or leave there (removals: < 0): the kernel volume (of kernel ``kind``) they put across each line
+        without crossing it (:func:`~landlab_sph.surface.gauge.volume_moved_across`)."""
+        self._flow += volume_moved_across(self.segments, x, y, volume, h, kind)
+
+    def flux_terms(self, store, line_flux_terms, since=None):
+        """Flux [m^3/s] now through the user's lines, then the outlets', and the shift [m^3] of the change of h
+        since ``since`` (ids, h) of the particle ``store``, (k + m, 2): ``line_flux_terms(store, segments, dh)``
+        of the force pass of now (:func:`landlab_sph.surface.gauge.line_flux_terms`)."""
+        if len(store) == 0:
+            return np.zeros((self.segments.shape[0], 2))
+        dh = np.zeros(len(store)) if since is None else smoothing_length_changes(*since, store.ids, store["h"])
+        return line_flux_terms(store, self.segments, dh)
 
     def finish(self, time, dt, passed, removed):
         """Record the step of ``dt`` [s] ending at ``time`` [s]: the outlet discharge is the flow
