@@ -332,21 +332,18 @@ class ShallowWaterSPH(Checkpointed, Component):
 
     @property
     def outlet_hydrograph(self):
-        """Outflow of each :meth:`run_one_step`, as arrays: ``time`` (end of the
-        step) [s]; ``discharge`` [m^3/s], the mean over the step of the flow
-        through the outlets' gauge lines (:func:`landlab_sph.surface.gauge.outlet_fence`)
-        plus the runoff that reaches the cells behind them or an outlet node
-        (counted when it falls, not when it leaves: early in a storm this
-        leads the water counted out by the rain on those cells);
-        ``removal`` [m^3/s], the water counted out at the outlets over the step
-        (what ``water_budget["removed"]`` adds up), divided by its length."""
+        """Outflow of each :meth:`run_one_step`, as arrays: ``time`` (end of the step) [s]; ``discharge`` [m^3/s], the
+        mean over the step of the flow through the outlets' gauge lines
+        (:func:`landlab_sph.surface.gauge.outlet_fence`) plus the runoff that reaches the cells behind them or an
+        outlet node (counted when it falls, not when it leaves: early in a storm this leads the water counted out by
+        the rain on those cells); ``removal`` [m^3/s], the water counted out at the outlets over the step (what
+        ``water_budget["removed"]`` adds up), divided by its length."""
         return self._record.hydrograph()
 
     @property
     def gauges(self):
-        """The ``gauges`` discharges as an :class:`xarray.Dataset`: ``discharge``
-        (time, gauge) [m^3/s], the mean over each :meth:`run_one_step`, with the
-        segments' ends ``x0, y0, x1, y1`` [m]."""
+        """The ``gauges`` discharges as an :class:`xarray.Dataset`: ``discharge`` (time, gauge) [m^3/s], the mean over
+        each :meth:`run_one_step`, with the segments' ends ``x0, y0, x1, y1`` [m]."""
         return self._record.dataset()
 
     def _gauge_terms(self, since=None):
@@ -375,8 +372,8 @@ class ShallowWaterSPH(Checkpointed, Component):
 
     @property
     def refinement_log(self):
-        """Counts of particle refinement since creation: ``splits`` (parents
-        each replaced by 7 daughters) and ``merges`` (pairs joined into one)."""
+        """Counts of particle refinement since creation: ``splits`` (parents each replaced by 7 daughters) and
+        ``merges`` (pairs joined into one)."""
         return dict(self._refinement_log)
 
     @property
@@ -394,17 +391,13 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
 
     @property
     def morphology(self):
-        """The morphological factor's record [-, s]: ``time``, the bed-evolution
-        time represented (sum over hydrodynamic steps of factor x step);
-        ``steps``, the steps with sediment exchange; ``limited_steps``, those
-        whose factor ``bed_change_fraction`` reduced below
-        ``morphological_factor``; ``short_steps``, those the bed change
-        shortened (with ``bed_change_fraction`` a step is first shortened so
-        that it keeps the full factor); ``steps_over_guard``, those whose bed
-        change passed the guard fraction of the depth (10%, or
-        ``bed_change_fraction``); ``largest_ratio``, the largest bed change /
-        depth of a step; ``bed_rate``, the last step's largest bed change /
-        depth per second at factor 1 [1/s]."""
+        """The morphological factor's record [-, s]: ``time``, the bed-evolution time represented (sum over
+        hydrodynamic steps of factor x step); ``steps``, the steps with sediment exchange; ``limited_steps``, those
+        whose factor ``bed_change_fraction`` reduced below ``morphological_factor``; ``short_steps``, those the bed
+        change shortened (with ``bed_change_fraction`` a step is first shortened so that it keeps the full factor);
+        ``steps_over_guard``, those whose bed change passed the guard fraction of the depth (10%, or
+        ``bed_change_fraction``); ``largest_ratio``, the largest bed change / depth of a step; ``bed_rate``, the
+        last step's largest bed change / depth per second at factor 1 [1/s]."""
         return dict(self._sediment.record)
 
     def energy(self):
@@ -606,9 +599,8 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         self._forces.compute(self._store, (self._coef, self._x0, self._y0, self._dx, self._dy), sample)
 
     def _move_bed(self):
-        """Move the bed by the sediment exchange so far and re-fit it now; the
-        elevation last read at the start of the step is kept, so that the next
-        step also reroutes the runoff (births happen only at the start of a step)."""
+        """Move the bed by the sediment exchange so far and re-fit it now; the elevation last read at the start of the
+        step is kept, so that the next step also reroutes the runoff (births happen only at the start of a step)."""
         self._sediment.move_bed()
         self._read_bed(reread=False)
         self._forces.valid = False
