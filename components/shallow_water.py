@@ -7,23 +7,25 @@ module holds the state and lists the passes of one step.
 """
 
 
+import copy
+
 import numpy as np
-from landlab import Component, RasterModelGrid
+from landlab import Component
 
 from landlab_sph.components._budgets import sediment_budget, water_budget
 from landlab_sph.components._checkpoint import Checkpointed
 from landlab_sph.components import _checks as checks
 from landlab_sph.components._docs import ADD_PARTICLES, SEDIMENT_BUDGET, WATER_BUDGET, documented
-from landlab_sph.components._fields import grid_kept_on_failure, info, particle_dataset, step_kept_on_failure
+from landlab_sph.components._fields import (grid_kept_on_failure, info, particle_dataset, step_kept_on_failure,
+                                            write_water)
 from landlab_sph.components._losses import SharedDepth, StandingWaterLosses
 from landlab_sph.components._runoff import GridRunoff
-from landlab_sph.components._surface_sediment import SurfaceSedimentExchange, sediment_keywords
-from landlab_sph.engine.kernels import KERNEL_CODES, kernel_code
+from landlab_sph.components._settings import shallow_water_settings
+from landlab_sph.components._surface_sediment import SurfaceSedimentExchange
 from landlab_sph.engine.particles import ParticleStore
 from landlab_sph.surface.swe import accelerations, energy, stable_time_step
 from landlab_sph.surface.forces import SurfaceForces
-from landlab_sph.surface.gauge import (check_segments, outlet_fence, outlet_gauge_cells, smoothing_length_changes,
-                                      volume_moved_across)
+from landlab_sph.surface.gauge import outlet_fence, outlet_gauge_cells
 from landlab_sph.surface.hydrograph import GaugeRecord
 from landlab_sph.surface.refine import Refinement, refine_store
 from landlab_sph.surface.motion import ENERGY_GUARD, EnergyGuard, drift_within_walls, half_kick
@@ -33,204 +35,138 @@ from landlab_sph.surface.terrain import (
 from landlab_sph.engine.nodes import OPEN, WALL, classify_nodes, nearest_nodes
 from landlab_sph.surface.walls import node_kinds_at, wall_clearance
 
-_PARTICLE_FIELDS = {
-    "x": np.float64,
-    "y": np.float64,
-    "vx": np.float64,
-    "vy": np.float64,
-    "volume": np.float64,
-    "h": np.float64,
-    "depth": np.float64,
-    "omega": np.float64,
-    "fx": np.float64,  # pair force (covector) at the current position
-    "fy": np.float64,
-    "approach": np.float64,  # fastest pair approach max_j |mu_ij| in the last force pass [m/s]
-    "b": np.float64,
-    "bx": np.float64,
-    "by": np.float64,
-    "bxx": np.float64,
-    "bxy": np.float64,
-    "byy": np.float64,
-    "sediment": np.float64,  # grain volume carried [m^3]; C = sediment / volume
-    "h_growth": np.float64,  # relative change dh / h in the last force pass [-]
-    "from_split": np.int8,  # 1 for a daughter of a split (landlab_sph.surface.refine)
-}
+# the particle columns; fx, fy: pair force (covector) at the current position; approach: fastest pair approach
+# max_j |mu_ij| of the last force pass [m/s]; b..byy: the bed and its derivatives under the particle; sediment:
+# grain volume [m^3] (C = sediment / volume); h_growth: dh / h of the last force pass; from_split: 1 for a
+# daughter of a split (landlab_sph.surface.refine)
+_PARTICLE_FIELDS = {name: np.float64 for name in ("x", "y", "vx", "vy", "volume", "h", "depth", "omega", "fx", "fy",
+                                                  "approach", "b", "bx", "by", "bxx", "bxy", "byy", "sediment",
+                                                  "h_growth")} | {"from_split": np.int8}
 
 
 class ShallowWaterSPH(Checkpointed, Component):
     r"""Depth-averaged SPH of surface water moving on the terrain surface.
 
     Water is a set of particles, each a column of volume :math:`V_i` [m^3],
-    that slide on the surface z = b(x, y) given by the grid's
-    ``topographic__elevation`` (a C1 bicubic interpolant of it). The depth at a
-    particle is the SPH sum :math:`d_i = \sum_j V_j W(|x_i - x_j|, h_i)` with
+    that slide on the surface z = b(x, y), a C1 bicubic interpolant of the
+    grid's ``topographic__elevation``. The depth at a particle is the SPH sum
+    :math:`d_i = \sum_j V_j W(|x_i - x_j|, h_i)` with
     :math:`h_i = \eta \sqrt{V_i / d_i}` solved to consistency; the motion
-    follows the Lagrangian of columns on a curved surface, so that slopes of any
-    steepness are right (a frictionless particle on a plane of angle theta
-    accelerates at g sin(theta) along it), with Manning friction (implicit) and
-    artificial viscosity for bores. See :mod:`landlab_sph.surface.swe` for the equations.
+    follows the Lagrangian of columns on a curved surface (right on slopes of
+    any steepness), with Manning friction (implicit) and artificial viscosity
+    for bores (:mod:`landlab_sph.surface.swe`). The output fields at open nodes
+    are means over each node's cell: depth [m], volume-weighted mean speed
+    [m/s] and discharge depth x speed x dx [m^3/s]
+    (:func:`landlab_sph.surface.swe.cell_means_at_nodes`); closed and outlet
+    nodes read 0.
 
-    The output fields at open nodes are means over each node's cell: the depth
-    of the SPH field averaged over the cell [m], its volume-weighted mean
-    speed [m/s] and the discharge depth x speed x dx [m^3/s]
-    (:func:`landlab_sph.surface.swe.cell_means_at_nodes`); closed and outlet nodes
-    read 0.
-
-    Boundaries come from ``status_at_node``: CLOSED nodes are walls (mirror
-    particles restore the kernel next to them and particles are reflected off
-    them); FIXED_VALUE and FIXED_GRADIENT nodes are outlets, where particles
-    leave and are counted in ``water_budget["removed"]``. They are read when
-    the component is created; a later change of ``status_at_node`` is an error
-    at the next ``run_one_step`` (the bed, in contrast, may change between calls).
+    Boundaries come from ``status_at_node`` as it is at construction (a later
+    change is an error at the next ``run_one_step``; the bed may change
+    between calls): CLOSED nodes are walls (:mod:`landlab_sph.surface.walls`),
+    FIXED_VALUE and FIXED_GRADIENT nodes outlets, where particles leave and are
+    counted in ``water_budget["removed"]``.
 
     Sediment (on when ``erosion_coefficient`` > 0 or particles are added with
-    a ``concentration``): each particle carries a grain volume, C = grains /
-    water volume; the bed shear :math:`\tau = \rho g n^2 |V|^2 / d^{1/3}`
-    erodes :math:`J_e = K_e (\tau - \tau_c)^a` from the bed under it, grains
-    settle back at :math:`\beta v_s C` and C diffuses between particles
-    (:mod:`landlab_sph.surface.swe_sediment`). The bed changes by
-    ``morphological_factor`` times the net deposit / (1 - porosity) per cell
-    area, within the step (when the pending change passes half the guard
-    fraction of the water depth) and at its end; with ``soil__depth`` only
-    soil is eroded (:mod:`landlab_sph.components._surface_sediment`).
-    Particles leaving at outlets carry their grains into ``sediment_budget``'s
-    ``removed`` and into ``sediment__outflux`` [m^3/s] at the outlet node.
+    a ``concentration``): each particle carries a grain volume (C = grains /
+    water volume), eroded from the bed at :math:`J_e = K_e (\tau - \tau_c)^a`
+    with :math:`\tau = \rho g n^2 |V|^2 / d^{1/3}`, settling back at
+    :math:`\beta v_s C`, diffusing between particles and leaving at outlets
+    into ``sediment__outflux`` [m^3/s]; the bed moves by ``morphological_factor``
+    x net deposit / (1 - porosity) per cell area
+    (:mod:`landlab_sph.surface.swe_sediment`,
+    :mod:`landlab_sph.components._surface_sediment`).
 
-    Runoff: ``water__unit_flux_in`` [m/s] (written by the user, e.g. from
-    PrecipitationDistribution's ``rainfall__flux`` by
-    :func:`landlab_sph.job.forcing.rainfall_to_runoff`) fills a store per node
-    at the start of each step; a store holding ``runoff_particle_volume``
-    gives birth to a particle in its node's cell, or with
-    ``channel_area_threshold`` at the first channel node down the flow
-    receivers, the hillslope routing taking zero travel time
-    (:mod:`landlab_sph.components._runoff`; a FlowAccumulator run here works on
-    a private copy of the grid, which adds no field to yours).
-
-    Sharing the grid: ``surface_water__depth`` is ``inout``, as for
-    Landlab's OverlandFlow and SoilInfiltrationGreenAmpt. A decrease that
-    another component makes between two steps (e.g. infiltration) takes that
-    volume (decrease x cell area) from the particles over the node, and from
-    its runoff store if they hold less; an increase is put into the node's
-    runoff store and born as particles; ``water_budget`` counts them as
-    ``taken_by_grid`` and ``given_by_grid``
-    (:class:`landlab_sph.components._losses.SharedDepth`).
-
-    Gauges: :attr:`outlet_hydrograph` and :attr:`gauges` are the SPH volume
-    flux :math:`\sum_j V_j \mathbf v_j W_j` through gauge lines inside the
-    outlets, beyond the reach of the kernels of the particles removed there
-    (:func:`~landlab_sph.surface.gauge.outlet_gauge_cells`: 3 cells at the
-    default particle spacing), and the user's lines (:mod:`landlab_sph.surface.gauge`),
-    plus the change of the particles' h and the kernel volume that births and
-    removals put across them, after every sub-step, averaged over each
-    :meth:`run_one_step` (:mod:`landlab_sph.surface.hydrograph`).
+    Runoff ``water__unit_flux_in`` [m/s] fills a store per node; a store
+    holding ``runoff_particle_volume`` gives birth to a particle in its cell,
+    or in channel mode at the first channel node down the flow receivers
+    (:mod:`landlab_sph.components._runoff`). ``surface_water__depth`` is
+    ``inout``, as for OverlandFlow: another component's decrease of it between
+    steps takes water from the particles (then the node store), an increase is
+    born as particles (:class:`landlab_sph.components._losses.SharedDepth`).
+    :attr:`outlet_hydrograph` and :attr:`gauges` are the SPH volume flux
+    :math:`\sum_j V_j \mathbf v_j W_j` through gauge lines inside the outlets
+    and the user's lines (:mod:`landlab_sph.surface.gauge`,
+    :mod:`landlab_sph.surface.hydrograph`).
 
     Parameters
     ----------
     grid : RasterModelGrid
-        The grid; must have ``topographic__elevation`` at nodes. A
-        ``surface_water__depth`` already on it is the initial depth (filled
-        with particles on the seeding lattice); LOOPED boundaries and a grid
-        with every node CLOSED are refused.
+        Must have ``topographic__elevation`` at nodes; a ``surface_water__depth``
+        on it is the initial depth [m] (seeded on the particle lattice). LOOPED
+        boundaries and a grid with every node CLOSED are refused.
     particle_spacing : float, optional
-        Spacing of the particle lattice used to seed water [m]; default
-        ``grid.dx / 2``.
+        Spacing s of the seeding lattice [m]; default ``grid.dx / 2``.
     mannings_n : float, array or str, optional
-        Manning roughness [s/m^(1/3)], >= 0: a number, an array at nodes, or
-        the name of a node field (read again at every :meth:`run_one_step`);
-        each particle feels the n of the node whose cell holds it. 0 means
-        frictionless.
+        Manning roughness n [s/m^(1/3)], >= 0: a number, an array at nodes or a
+        node field's name (read again every step; so for every "float, array or
+        str" below), taken at the node under each particle; 0: frictionless.
     cfl : float, optional
-        Courant number in (0, 1] of the internal sub-steps.
+        Courant number in (0, 1] of the sub-steps.
     smoothing_factor : float, optional
-        :math:`\eta = h / \sqrt{V/d}`, in [1, 2] (default 1.5, ~28 neighbours;
-        2 gives ~50: a smaller lattice ripple of the depth, more work per sub-step).
+        :math:`\eta = h / \sqrt{V/d}` in [1, 2] (1.5: ~28 neighbours, 2: ~50).
     artificial_viscosity : float, optional
-        Artificial-viscosity coefficient alpha >= 0 (shock capturing).
+        Artificial-viscosity coefficient alpha >= 0.
     max_smoothing_length : float, optional
-        Largest smoothing length [m] (thin or lone particles); default
-        ``4 * smoothing_factor * particle_spacing``.
+        Largest h [m]; default ``4 * smoothing_factor * particle_spacing``.
     kernel : {"wendland", "cubic"}, optional
         Smoothing kernel.
-    neighbour_skin : float, optional
-        Relative skin s >= 0 of the pair lists: each particle may move by s /
-        2 of its support radius (or its support grow by as much) before the
-        lists are rebuilt (:mod:`landlab_sph.surface.swe_pairs`); 0 rebuilds
-        them every sub-step. Results depend on it only by round-off, and near
-        walls by the mirror images of a kept build.
-    neighbour_steps : float, optional
-        Sub-steps the pair lists are meant to last, >= 0: a moving particle's
-        allowance also covers the distance it would go in that many sub-steps,
-        up to half its support radius. 0: the skin alone.
+    neighbour_skin, neighbour_steps : float, optional
+        Relative skin s >= 0 of the pair lists and the sub-steps >= 0 they are
+        meant to last (:mod:`landlab_sph.surface.swe_pairs`); results depend on
+        them only by round-off (near walls, the mirrors of a kept build).
     gravity : float, optional
-        Gravitational acceleration [m/s^2].
+        g [m/s^2], > 0.
     erosion_coefficient : float, array or str, optional
-        K_e [m/s/Pa^a], >= 0 (a number, an array at nodes or a node field's
-        name, like ``mannings_n``); 0 everywhere (default): no erosion.
+        K_e [m/s/Pa^a], >= 0; 0 everywhere (default): no erosion.
     critical_shear_stress : float, array, str or None, optional
-        tau_c [Pa], >= 0 (likewise); default from ``grain_size`` by the
-        Shields curve, else 0.
+        tau_c [Pa], >= 0; default from ``grain_size`` (Shields), else 0.
     erosion_exponent : float, optional
-        a [-], > 0 (default 1).
+        a [-], > 0.
     grain_size : float, optional
-        Grain diameter D [m], > 0; gives v_s (Ferguson & Church 2004) and
-        tau_c (Shields) unless those are given.
+        Grain diameter D [m], > 0; gives v_s (Ferguson & Church 2004) and tau_c.
     sediment_density : float, optional
         Grain density [kg/m^3], > 1000.
     settling_velocity : float, optional
-        v_s [m/s], >= 0; overrides the grain-size law (default 0 without a grain size).
+        v_s [m/s], >= 0 (default: from ``grain_size``, else 0).
     sediment_diffusivity : float, optional
         Horizontal diffusivity of C [m^2/s], >= 0.
     porosity : float, optional
-        Bed porosity in [0, 1); C never exceeds 1 - porosity.
+        Bed porosity in [0, 1); C <= 1 - porosity.
     morphological_factor : float, optional
-        Bed change per step multiplier M, >= 1 (a warning when a step's bed
-        change passes 10% of the water depth).
+        Bed change multiplier M >= 1 (a warning when a step's change passes 10%
+        of the water depth).
     bed_change_fraction : float or None, optional
-        None (default): every step uses M. A fraction f in (0, 1): each
-        hydrodynamic step is shortened (to no less than a quarter of its CFL
-        step) so that its bed change at the full factor M stays within f times
-        the water depth at every node, and a step whose change still passes it
-        uses the largest factor in [1, M] that keeps it within;
-        :attr:`morphology` gives the bed-evolution time represented.
+        f in (0, 1): steps are shortened (to >= 1/4 of the CFL step), then M
+        reduced (within [1, M]), so that a step's bed change stays within f x
+        depth; :attr:`morphology` records it. None: always M.
     near_bed_factor : float, optional
-        beta >= 1: near-bed over depth-averaged concentration in the deposition
-        rate beta v_s C (1: a well-mixed column).
+        beta >= 1 in the deposition rate :math:`\beta v_s C`.
     bed_exchange : {"node", "footprint"}, optional
-        Where a particle's erosion and deposition act: "node" (default), the
-        node under it (the nearest open node if that is a wall or an outlet);
-        "footprint", the open nodes of its kernel footprint, weighted by
+        Where a particle erodes and deposits: the open node under it, or the
+        open nodes of its kernel footprint, weighted by
         :math:`W(|x_i - x_n|, \max(h_i, \Delta/\sqrt 2))` normalised
-        (:mod:`landlab_sph.surface.footprint`), for particles wider than a cell.
+        (:mod:`landlab_sph.surface.footprint`).
     channel_area_threshold : float or None, optional
-        Drainage area [m^2] from which a node is a channel node (channel
-        mode); None (default): particles are born where runoff falls. A
-        changed bed reroutes (by a FlowAccumulator run here, on a private copy
-        of the grid, if the flow fields were not on the grid at construction;
-        otherwise the grid's fields are read again: rerun your FlowAccumulator first).
+        Drainage area [m^2] from which a node is a channel node; None: births
+        where the runoff falls. Routing: the grid's FlowAccumulator fields if
+        there at construction (rerun it after a bed change), else a private one.
     runoff_particle_volume : float, optional
-        Volume of each particle born from runoff [m^3]; default
-        ``0.1 m * particle_spacing**2`` (a 10 cm column on the seeding lattice).
+        Volume of a runoff birth [m^3]; default ``0.1 m * particle_spacing**2``.
     seed : int or None, optional
-        Seed (>= 0) of the random positions of new particles inside their
-        cells; None draws a fresh one.
+        Seed >= 0 of the births' random positions; None: a fresh one.
     infiltration_rate, evaporation_rate : float, array or str, optional
-        Loss rates f, e of standing water depth [m/s], >= 0 (a number, an
-        array at nodes or a node field's name). At the start of each step a
-        column of volume V and depth d loses :math:`\min(V, (f + e) (V/d)
-        \Delta t)`, a node store :math:`\min(S, (f + e) \Delta x \Delta y
-        \Delta t)` (:mod:`landlab_sph.surface.losses`); grains left without
-        water settle on the bed. Default 0.
+        Loss rates f, e of standing water depth [m/s], >= 0: a column loses
+        :math:`\min(V, (f + e) (V/d) \Delta t)`, a node store
+        :math:`\min(S, (f + e) \Delta x \Delta y \Delta t)` per step
+        (:mod:`landlab_sph.surface.losses`); grains left without water settle.
     gauges : sequence of segments, optional
-        Cross-sections ``[(x0, y0), (x1, y1)]`` [m] where :attr:`gauges`
-        records the discharge, positive to the right of (x0, y0) -> (x1, y1).
+        Lines ``[(x0, y0), (x1, y1)]`` [m] of :attr:`gauges`, discharge positive
+        to the right of (x0, y0) -> (x1, y1).
     refinement : None, bool, dict or Refinement, optional
-        Particle splitting and merging between sub-steps
-        (:mod:`landlab_sph.surface.refine`): None or False (default) off; True
-        with the defaults of :class:`~landlab_sph.surface.refine.Refinement`;
-        a dict of its fields (``split_depth_ratio``, ``merge_depth_ratio``,
-        ``merge_froude_number``, ``min_particle_volume``,
-        ``max_particle_volume``). Volume, momentum and sediment are conserved
-        to round-off; :attr:`refinement_log` counts the splits and merges.
+        Particle splitting and merging (:class:`landlab_sph.surface.refine.Refinement`:
+        True its defaults, a dict its fields); None or False (default): off.
+        Volume, momentum and sediment are conserved to round-off;
+        :attr:`refinement_log` counts them.
 
     Examples
     --------
@@ -278,85 +214,23 @@ class ShallowWaterSPH(Checkpointed, Component):
     )
 
     def __init__(
-        self,
-        grid,
-        *,
-        particle_spacing=None,
-        mannings_n=0.03,
-        cfl=0.3,
-        smoothing_factor=1.5,
-        artificial_viscosity=0.5,
-        max_smoothing_length=None,
-        kernel="wendland",
-        neighbour_skin=0.1,
-        neighbour_steps=10,
-        gravity=9.81,
-        erosion_coefficient=0.0,
-        critical_shear_stress=None,
-        erosion_exponent=1.0,
-        grain_size=None,
-        sediment_density=2650.0,
-        settling_velocity=None,
-        sediment_diffusivity=0.0,
-        porosity=0.4,
-        morphological_factor=1.0,
-        bed_change_fraction=None,
-        near_bed_factor=1.0,
-        bed_exchange="node",
-        channel_area_threshold=None,
-        runoff_particle_volume=None,
-        seed=0,
-        infiltration_rate=0.0,
-        evaporation_rate=0.0,
-        gauges=None,
-        refinement=None,
+        self, grid, *, particle_spacing=None, mannings_n=0.03, cfl=0.3, smoothing_factor=1.5,
+        artificial_viscosity=0.5, max_smoothing_length=None, kernel="wendland", neighbour_skin=0.1,
+        neighbour_steps=10, gravity=9.81,
+        erosion_coefficient=0.0, critical_shear_stress=None, erosion_exponent=1.0, grain_size=None,
+        sediment_density=2650.0, settling_velocity=None, sediment_diffusivity=0.0, porosity=0.4,
+        morphological_factor=1.0, bed_change_fraction=None, near_bed_factor=1.0, bed_exchange="node",
+        channel_area_threshold=None, runoff_particle_volume=None, seed=0, infiltration_rate=0.0,
+        evaporation_rate=0.0, gauges=None, refinement=None,
     ):
         self._parameters = {k: v for k, v in locals().items() if k not in ("self", "grid", "__class__")}
         self._refinement = Refinement.from_keyword(refinement)
         self._parameters["refinement"] = None if self._refinement is None else self._refinement.as_dict()
         self._refinement_log = {"splits": 0, "merges": 0}
-        if not isinstance(grid, RasterModelGrid):
-            raise TypeError(f"grid: ShallowWaterSPH needs a RasterModelGrid, got {type(grid).__name__}")
-        # every check before anything is added to the grid
-        if "topographic__elevation" not in grid.at_node:
-            raise ValueError("topographic__elevation: required field missing at nodes")
-        checks.node_field(grid, "topographic__elevation")
-        initial_depth = checks.node_field(grid, "surface_water__depth", lo=0.0)
-        checks.node_field(grid, "soil__depth", lo=0.0)
-        self._dx, self._dy = float(grid.dx), float(grid.dy)
-        self._spacing = checks.number(
-            "particle_spacing", 0.5 * self._dx if particle_spacing is None else particle_spacing, lo=0.0,
-            lo_open=True, units="m",
-        )
-        self._mannings = checks.NodeParameter("mannings_n", mannings_n, grid, units="s/m**(1/3)")
-        self._n_node = self._mannings.at_node()
-        self._cfl = checks.number("cfl", cfl, lo=0.0, hi=1.0, lo_open=True)
-        self._eta = checks.number("smoothing_factor", smoothing_factor, lo=1.0, hi=2.0)
-        self._alpha = checks.number("artificial_viscosity", artificial_viscosity, lo=0.0)
-        self._h_max = checks.number(
-            "max_smoothing_length",
-            4.0 * self._eta * self._spacing if max_smoothing_length is None else max_smoothing_length,
-            lo=0.0, lo_open=True, units="m",
-        )
-        self._kind = kernel_code(checks.choice("kernel", kernel, sorted(KERNEL_CODES)))
-        self._skin = checks.number("neighbour_skin", neighbour_skin, lo=0.0)
-        self._list_steps = checks.number("neighbour_steps", neighbour_steps, lo=0.0)
-        self._g = checks.number("gravity", gravity, lo=0.0, lo_open=True, units="m/s**2")
-        sediment = sediment_keywords(
-            grid, erosion_coefficient=erosion_coefficient, critical_shear_stress=critical_shear_stress,
-            erosion_exponent=erosion_exponent, grain_size=grain_size, sediment_density=sediment_density,
-            settling_velocity=settling_velocity, sediment_diffusivity=sediment_diffusivity, porosity=porosity,
-            morphological_factor=morphological_factor, bed_change_fraction=bed_change_fraction,
-            near_bed_factor=near_bed_factor, bed_exchange=bed_exchange,
-        )
-        threshold = checks.number("channel_area_threshold", channel_area_threshold, lo=0.0, lo_open=True,
-                                  units="m**2", allow_none=True)
-        volume = checks.number(
-            "runoff_particle_volume", 0.1 * self._spacing**2 if runoff_particle_volume is None
-            else runoff_particle_volume, lo=0.0, lo_open=True, units="m**3",
-        )
-        seed = checks.integer("seed", seed, lo=0, allow_none=True)
-        gauge_lines = check_segments([] if gauges is None else gauges)
+        s = shallow_water_settings(grid, self._parameters)  # every check before anything is added to the grid
+        for name in ("dx", "dy", "spacing", "mannings", "n_node", "cfl", "eta", "alpha", "h_max", "kind", "skin",
+                     "list_steps", "g"):
+            setattr(self, "_" + name, s[name])
         self._shape = grid.shape
         self._node_kind = classify_nodes(grid.status_at_node, self._shape)
 
@@ -366,41 +240,41 @@ class ShallowWaterSPH(Checkpointed, Component):
             super().__init__(grid)
             self._x0 = float(grid.x_of_node[0])
             self._y0 = float(grid.y_of_node[0])
+            self._geometry = (self._x0, self._y0, self._dx, self._dy, *self._shape)
             self._walls = (self._node_kind, self._x0, self._y0, self._dx, self._dy, wall_clearance(self._node_kind))
             self._status_read = np.array(grid.status_at_node)  # boundaries are fixed at construction
             self._read_bed()
             cells = outlet_gauge_cells(min(self._eta * self._spacing, self._h_max), min(self._dx, self._dy))
-            self._record = GaugeRecord(gauge_lines, outlet_fence(self._node_kind, self._x0, self._y0, self._dx,
-                                                                 self._dy, cells=cells))
-
+            fence = outlet_fence(self._node_kind, self._x0, self._y0, self._dx, self._dy, cells=cells)
+            self._record = GaugeRecord(s["gauge_lines"], fence)
             self._store = ParticleStore(_PARTICLE_FIELDS)
-            self._time = 0.0
-            self._added = 0.0
-            self._removed = 0.0
+            self._time = self._added = self._removed = 0.0
             self._forces = SurfaceForces(
                 smoothing_factor=self._eta, kernel=self._kind, max_smoothing_length=self._h_max, skin=self._skin,
                 steps=self._list_steps, alpha=self._alpha, g=self._g, walls=self._walls,
                 stable_step=self._stable_step, accelerations=self._accelerations,
             )
-            self._sediment = SurfaceSedimentExchange(grid, self._node_kind.ravel() == OPEN, self._g, **sediment)
-            self._runoff = GridRunoff(grid, self._node_kind, threshold, volume, seed)
+            self._sediment = SurfaceSedimentExchange(grid, self._node_kind.ravel() == OPEN, self._g, **s["sediment"])
+            self._runoff = GridRunoff(grid, self._node_kind, s["threshold"], s["volume"], s["seed"])
             self._losses = StandingWaterLosses(grid, infiltration_rate, evaporation_rate)
             self._shared = SharedDepth(grid, self._node_kind.ravel() == OPEN)
             self.initialize_output_fields()  # an existing surface_water__depth (the initial depth) stays
             restoring = getattr(self, "_restoring", False)  # from_state brings its own particles
-            if initial_depth is not None and np.any(initial_depth > 0.0) and not restoring:
-                self._seed_from_depth(initial_depth)
+            if s["initial_depth"] is not None and np.any(s["initial_depth"] > 0.0) and not restoring:
+                self._seed_from_depth(s["initial_depth"])
             self._update_grid_fields()
             self._shared.remember()
 
     # ------------------------------------------------------------------ input
-    def _read_bed(self):
-        z = checks.node_field(self._grid, "topographic__elevation")
-        z = z.reshape(self._shape).copy()
-        z = fill_solid(z, self._node_kind == WALL)
+    def _read_bed(self, reread=True):
+        """Fit the bed interpolant and its curvature bound to the elevation (walls filled); ``reread``: it is the
+        elevation read at the start of a step (a change from it reroutes the runoff)."""
+        z = fill_solid(checks.node_field(self._grid, "topographic__elevation").reshape(self._shape).copy(),
+                       self._node_kind == WALL)
         self._coef = bicubic_coefficients(z, self._dx, self._dy)
         self._kappa = curvature_bound(self._coef, self._dx, self._dy)
-        self._z_read = np.array(self._grid.at_node["topographic__elevation"], dtype=float)
+        if reread:
+            self._z_read = np.array(self._grid.at_node["topographic__elevation"], dtype=float)
 
     def _seed_from_depth(self, depth):
         """Particles on the lattice of spacing ``particle_spacing`` over the wet open cells
@@ -458,36 +332,25 @@ class ShallowWaterSPH(Checkpointed, Component):
 
     @property
     def outlet_hydrograph(self):
-        """Outflow of each :meth:`run_one_step`, as arrays: ``time`` (end of the
-        step) [s]; ``discharge`` [m^3/s], the mean over the step of the flow
-        through the outlets' gauge lines (:func:`landlab_sph.surface.gauge.outlet_fence`)
-        plus the runoff that reaches the cells behind them or an outlet node
-        (counted when it falls, not when it leaves: early in a storm this
-        leads the water counted out by the rain on those cells);
-        ``removal`` [m^3/s], the water counted out at the outlets over the step
-        (what ``water_budget["removed"]`` adds up), divided by its length."""
+        """Outflow of each :meth:`run_one_step`, as arrays: ``time`` (end of the step) [s]; ``discharge`` [m^3/s], the
+        mean over the step of the flow through the outlets' gauge lines
+        (:func:`landlab_sph.surface.gauge.outlet_fence`) plus the runoff that reaches the cells behind them or an
+        outlet node (counted when it falls, not when it leaves: early in a storm this leads the water counted out by
+        the rain on those cells); ``removal`` [m^3/s], the water counted out at the outlets over the step (what
+        ``water_budget["removed"]`` adds up), divided by its length."""
         return self._record.hydrograph()
 
     @property
     def gauges(self):
-        """The ``gauges`` discharges as an :class:`xarray.Dataset`: ``discharge``
-        (time, gauge) [m^3/s], the mean over each :meth:`run_one_step`, with the
-        segments' ends ``x0, y0, x1, y1`` [m]."""
+        """The ``gauges`` discharges as an :class:`xarray.Dataset`: ``discharge`` (time, gauge) [m^3/s], the mean over
+        each :meth:`run_one_step`, with the segments' ends ``x0, y0, x1, y1`` [m]."""
         return self._record.dataset()
 
     def _gauge_terms(self, since=None):
-        """Flux [m^3/s] now through the user's gauges, then the outlets' gauge lines, and the shift [m^3] of
-        the change of h since ``since`` (ids, h) (:func:`landlab_sph.surface.gauge.line_flux_terms`); (m, 2)."""
-        st = self._store
-        if len(st) == 0:
-            return np.zeros((self._record.segments.shape[0], 2))
-        self._ensure_forces()
-        dh = np.zeros(len(st)) if since is None else smoothing_length_changes(*since, st.ids, st["h"])
-        return self._forces.line_flux_terms(st, self._record.segments, dh)
-
-    def _gauge_moved(self, x, y, volume, h):
-        """Tell the record the kernel volume that particles appearing at x, y put across its lines."""
-        self._record.move(volume_moved_across(self._record.segments, x, y, volume, h, self._kind))
+        """The gauges' terms of now (:meth:`landlab_sph.surface.hydrograph.GaugeRecord.flux_terms`)."""
+        if len(self._store):
+            self._ensure_forces()
+        return self._record.flux_terms(self._store, self._forces.line_flux_terms, since)
 
     @property
     def particles(self):
@@ -509,8 +372,8 @@ class ShallowWaterSPH(Checkpointed, Component):
 
     @property
     def refinement_log(self):
-        """Counts of particle refinement since creation: ``splits`` (parents
-        each replaced by 7 daughters) and ``merges`` (pairs joined into one)."""
+        """Counts of particle refinement since creation: ``splits`` (parents each replaced by 7 daughters) and
+        ``merges`` (pairs joined into one)."""
         return dict(self._refinement_log)
 
     @property
@@ -528,17 +391,13 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
 
     @property
     def morphology(self):
-        """The morphological factor's record [-, s]: ``time``, the bed-evolution
-        time represented (sum over hydrodynamic steps of factor x step);
-        ``steps``, the steps with sediment exchange; ``limited_steps``, those
-        whose factor ``bed_change_fraction`` reduced below
-        ``morphological_factor``; ``short_steps``, those the bed change
-        shortened (with ``bed_change_fraction`` a step is first shortened so
-        that it keeps the full factor); ``steps_over_guard``, those whose bed
-        change passed the guard fraction of the depth (10%, or
-        ``bed_change_fraction``); ``largest_ratio``, the largest bed change /
-        depth of a step; ``bed_rate``, the last step's largest bed change /
-        depth per second at factor 1 [1/s]."""
+        """The morphological factor's record [-, s]: ``time``, the bed-evolution time represented (sum over
+        hydrodynamic steps of factor x step); ``steps``, the steps with sediment exchange; ``limited_steps``, those
+        whose factor ``bed_change_fraction`` reduced below ``morphological_factor``; ``short_steps``, those the bed
+        change shortened (with ``bed_change_fraction`` a step is first shortened so that it keeps the full factor);
+        ``steps_over_guard``, those whose bed change passed the guard fraction of the depth (10%, or
+        ``bed_change_fraction``); ``largest_ratio``, the largest bed change / depth of a step; ``bed_rate``, the
+        last step's largest bed change / depth per second at factor 1 [1/s]."""
         return dict(self._sediment.record)
 
     def energy(self):
@@ -569,19 +428,15 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         Raises
         ------
         ValueError
-            If dt is not a finite number > 0, ``status_at_node`` changed since
-            construction, or the elevation, soil depth, runoff rate or water
-            depth has non-finite (or negative) values; nothing is changed.
+            If dt is not a finite number > 0, ``status_at_node`` changed since construction, or the
+            elevation, soil depth, runoff rate or water depth has non-finite (or negative) values; nothing
+            is changed.
         landlab_sph.SPHStepError
-            If anything fails within the step (a non-finite or unstable
-            state, or an error of the engine, its ``__cause__``); particles,
-            budgets, clock and grid fields are then as they were before the
-            call. Unstable includes energy from nowhere: the energy grew, over
-            the sub-steps with no source of energy (particles leaving at
-            outlets, a bed change; friction and viscosity only take energy
-            away), by more than ``ENERGY_GUARD`` (0.5) of the largest kinetic
-            plus hydrostatic energy of the call
-            (:class:`landlab_sph.surface.motion.EnergyGuard`).
+            If anything fails within the step (a non-finite or unstable state, or an error of the engine,
+            its ``__cause__``); particles, budgets, clock and grid fields are then as they were before the
+            call. Unstable includes energy from nowhere: a growth, over sub-steps with no energy source
+            (outlets, a bed change), by more than ``ENERGY_GUARD`` (0.5) of the call's largest kinetic plus
+            hydrostatic energy (:class:`landlab_sph.surface.motion.EnergyGuard`).
         """
         dt = checks.number("dt", dt, lo=0.0, lo_open=True, units="s")
         checks.unchanged_status("ShallowWaterSPH", self._grid.status_at_node, self._status_read)
@@ -605,9 +460,10 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         self._forces.valid = False
         self._record.start()
         with step_kept_on_failure(self, restore):
-            self._share_depth()
+            # others' changes of surface_water__depth (_losses.SharedDepth), runoff, infiltration and evaporation
+            self._drop_columns(self._shared.exchange(self.runoff, self._store, self._geometry, self._ensure_forces))
             self._births(dt)
-            self._lose_standing_water(dt)
+            self._drop_columns(self._losses.apply(self.runoff, self._store, self._geometry, dt, self._ensure_forces))
             remaining = dt
             guard = EnergyGuard(ENERGY_GUARD)
             while remaining > 1e-12 * dt and len(self._store):
@@ -635,91 +491,55 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
     def _kept(self):
         """A function that puts the state of now back: particles, clock, budgets, bed, sediment, runoff,
         losses, hydrograph and refinement log (the forces stay those of the positions; the lists are rebuilt)."""
-        saved = (self._store.copy(), self._time, self._removed, self._z_read.copy(), self._coef, self._kappa)
-        forces_valid = self._forces.valid  # the store's forces are those of its positions: kept on a failure
-        n_hydrograph = len(self._record)
-        sed_saved = self._sediment.save()
-        runoff_saved = self._runoff.get_state()
-        losses_saved = self._losses.get_state()
-        shared_saved = self._shared.get_state()
-        log_saved = dict(self._refinement_log)
+        saved = {name: copy.copy(getattr(self, name))
+                 for name in ("_time", "_removed", "_z_read", "_coef", "_kappa", "_refinement_log")}
+        parts = [(self._store.restore, self._store.copy()), (self._sediment.restore, self._sediment.save())] + [
+            (part.set_state, part.get_state()) for part in (self._runoff, self._losses, self._shared)]
+        forces_valid, n_hydrograph = self._forces.valid, len(self._record)
 
         def restore():
-            self._store.restore(saved[0])
-            self._sediment.restore(sed_saved)
-            self._runoff.set_state(runoff_saved)
-            self._losses.set_state(losses_saved)
-            self._shared.set_state(shared_saved)
-            self._time, self._removed, self._z_read, self._coef, self._kappa = saved[1:]
+            for put_back, state in parts:
+                put_back(state)
+            vars(self).update(saved)
             self._record.trim(n_hydrograph)
-            self._refinement_log = log_saved
-            self._forces.valid = forces_valid  # no new force pass, which would re-sort the particles
-            self._forces.lists = None
+            self._forces.valid, self._forces.lists = forces_valid, None  # no new force pass (it would re-sort)
 
         return restore
 
     # ------------------------------------------------------------- runoff
     def _births(self, dt):
-        """Runoff of ``dt`` [s] into the node stores; full stores give particles,
-        at rest, at uniform random points of their node's cell."""
-        nodes, volumes = self._runoff.step(dt)
-        if "water__unit_flux_in" in self._grid.at_node:  # runoff reaching the cells behind the outlet gauge
-            self._record.runoff_into_zone(self._grid.at_node["water__unit_flux_in"], self.runoff.target,
-                                          self._node_kind, self._dx, self._dy, dt)
-        if nodes.size:
-            ox, oy = self.runoff.jitter(nodes, self._dx, self._dy)
-            x = self._grid.x_of_node[nodes] + ox
-            y = self._grid.y_of_node[nodes] + oy
+        """Runoff of ``dt`` [s] into the node stores; full stores give particles, at rest
+        (:meth:`~landlab_sph.components._runoff.GridRunoff.column_births`)."""
+        x, y, volumes = self._runoff.column_births(dt, self._record, self._node_kind)
+        if x.size:
             h = min(self._eta * self._spacing, self._h_max)
             self._store.add(x=x, y=y, volume=volumes, h=h)
-            self._gauge_moved(x, y, volumes, np.full(x.size, h))
+            self._record.move(x, y, volumes, np.full(x.size, h), self._kind)
             self._forces.valid = False
 
-    def _share_depth(self):
-        """Honour the changes other components made to ``surface_water__depth``
-        since the last step (:class:`~landlab_sph.components._losses.SharedDepth`);
-        the grains of columns whose water is all taken settle on the bed under them."""
-        st = self._store
-        gone = self._shared.exchange(self.runoff, st, (self._x0, self._y0, self._dx, self._dy, *self._shape),
-                                     self._ensure_forces)
-        if gone is not None:
-            self._drop_columns(gone)
-
     def _drop_columns(self, gone):
-        """After their volumes changed: strand the grains of the columns ``gone`` (and
-        those above the concentration bound) and remove those columns."""
-        st = self._store
+        """Strand the grains of the columns ``gone`` (a mask of those whose water was all taken; None: no
+        column changed) and of those above the concentration bound, and remove those columns."""
+        if gone is None:
+            return
         self._forces.valid = False
-        self._sediment.strand(st, gone)
+        self._sediment.strand(self._store, gone)
         if gone.any():
-            st.remove(gone)
-
-    def _lose_standing_water(self, dt):
-        """Infiltration and evaporation of ``dt`` [s] from the node stores and the
-        columns (at their depth at the start of the step); the grains of columns
-        that lose all their water, or that C would push above its bound, settle
-        on the bed under them."""
-        st = self._store
-        if len(st):
-            self._ensure_forces()
-        gone = self._losses.apply(self.runoff, st, (self._x0, self._y0, self._dx, self._dy, *self._shape), dt)
-        if gone is not None:
-            self._drop_columns(gone)
+            self._store.remove(gone)
 
     # ------------------------------------------------------------- the step
     def _accelerations(self, vx, vy):
+        """The particles' accelerations [m/s^2] at velocities vx, vy (:func:`landlab_sph.surface.swe.accelerations`)."""
         st = self._store
-        return accelerations(
-            st["fx"], st["fy"], st["depth"], st["bx"], st["by"], st["bxx"], st["bxy"], st["byy"], vx, vy, self._g
-        )
+        return accelerations(st["fx"], st["fy"], st["depth"], st["bx"], st["by"], st["bxx"], st["bxy"], st["byy"],
+                             vx, vy, self._g)
 
     @property
     def _n_manning(self):
         """Manning's n [s/m^(1/3)] of each particle: that of the node under it
         (:meth:`~landlab_sph.components._checks.NodeParameter.at_particles`), or the number given."""
         st = self._store
-        return self._mannings.at_particles(st["x"], st["y"], (self._x0, self._y0, self._dx, self._dy, *self._shape),
-                                           self._n_node)
+        return self._mannings.at_particles(st["x"], st["y"], self._geometry, self._n_node)
 
     def _step(self, dt):
         """One RATTLE sub-step ``dt`` [s] on the bed (:mod:`landlab_sph.surface.motion`).
@@ -743,36 +563,32 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         self._sediment.substep(st, *self._forces.pairs, self._n_manning, self._g, self._kind, dt)
         return moved or len(st) < n_before
 
+    def _is_open(self, x, y):
+        """Whether the points x, y [m] lie in open cells (not walls, outlets or outside)."""
+        return node_kinds_at(x, y, self._node_kind, self._x0, self._y0, self._dx, self._dy) == OPEN
+
     def _remove_at_outlets(self):
         st = self._store
-        where = node_kinds_at(st["x"], st["y"], self._node_kind, self._x0, self._y0, self._dx, self._dy)
-        gone = where != OPEN
+        gone = ~self._is_open(st["x"], st["y"])
         if gone.any():
             self._removed += float(np.sum(st["volume"][gone]))
-            self._gauge_moved(st["x"][gone], st["y"][gone], -st["volume"][gone], st["h"][gone])
-            self._sediment.leave(st["sediment"][gone], nearest_nodes(st["x"][gone], st["y"][gone], self._x0, self._y0,
-                                                                     self._dx, self._dy, *self._shape))
+            self._record.move(st["x"][gone], st["y"][gone], -st["volume"][gone], st["h"][gone], self._kind)
+            self._sediment.leave(st["sediment"][gone], nearest_nodes(st["x"][gone], st["y"][gone], *self._geometry))
             self._forces.remove(gone, st.ids)
             st.remove(gone)
 
     def _refine(self):
-        """Split and merge particles (between sub-steps, on the depths of the
-        current positions); any change invalidates the forces and pair lists."""
+        """Split and merge particles (:func:`landlab_sph.surface.refine.refine_store`, between sub-steps, on the
+        depths of the current positions); any change invalidates the forces and pair lists."""
         if self._refinement is None or len(self._store) == 0:
             return False
         self._ensure_forces()
-
-        def is_open(x, y):
-            return node_kinds_at(x, y, self._node_kind, self._x0, self._y0, self._dx, self._dy) == OPEN
-
-        splits, merges = refine_store(self._store, self._refinement, self._spacing, self._g, self._kind, is_open,
-                                      self._h_max)
-        if splits or merges:
-            self._refinement_log["splits"] += splits
-            self._refinement_log["merges"] += merges
-            self._forces.valid = False
-            self._forces.lists = None
-        return bool(splits or merges)
+        counts = refine_store(self._store, self._refinement, self._spacing, self._g, self._kind, self._is_open,
+                              self._h_max)
+        self._refinement_log = {key: self._refinement_log[key] + n for key, n in zip(("splits", "merges"), counts)}
+        if any(counts):
+            self._forces.valid, self._forces.lists = False, None
+        return any(counts)
 
     def _ensure_forces(self):
         if not self._forces.valid:
@@ -783,29 +599,19 @@ times (1 - porosity) times the cell area, summed over nodes, to round-off.""")
         self._forces.compute(self._store, (self._coef, self._x0, self._y0, self._dx, self._dy), sample)
 
     def _move_bed(self):
-        """Move the bed by the sediment exchange so far and re-fit it now; the
-        elevation last read at the start of the step is kept, so that the next
-        step also reroutes the runoff (births happen only at the start of a step)."""
+        """Move the bed by the sediment exchange so far and re-fit it now; the elevation last read at the start of the
+        step is kept, so that the next step also reroutes the runoff (births happen only at the start of a step)."""
         self._sediment.move_bed()
-        z_read = self._z_read
-        self._read_bed()
-        self._z_read = z_read
+        self._read_bed(reread=False)
         self._forces.valid = False
 
     # ------------------------------------------------------------ grid output
     def _update_grid_fields(self):
-        grid = self._grid
-        depth = grid.at_node["surface_water__depth"]
-        speed = grid.at_node["surface_water__velocity"]
-        discharge = grid.at_node["surface_water__discharge"]
-        if len(self._store) == 0:
-            depth[:] = speed[:] = discharge[:] = 0.0
-            return
-        self._ensure_forces()
-        nodes = np.flatnonzero(self._node_kind.ravel() == OPEN)
-        xy = np.column_stack([grid.x_of_node[nodes], grid.y_of_node[nodes]])
-        d, ux, uy = (np.zeros(grid.number_of_nodes) for _ in range(3))
-        d[nodes], ux[nodes], uy[nodes] = self._forces.cell_means(self._store, xy, self._dx, self._dy)
-        depth[:] = d
-        speed[:] = np.hypot(ux, uy)
-        discharge[:] = d * speed * self._dx
+        """Write the cell means of the water at the open nodes, 0 elsewhere (:func:`~._fields.write_water`)."""
+        d, ux, uy = (np.zeros(self._grid.number_of_nodes) for _ in range(3))
+        if len(self._store):
+            self._ensure_forces()
+            nodes = np.flatnonzero(self._node_kind.ravel() == OPEN)
+            xy = np.column_stack([self._grid.x_of_node[nodes], self._grid.y_of_node[nodes]])
+            d[nodes], ux[nodes], uy[nodes] = self._forces.cell_means(self._store, xy, self._dx, self._dy)
+        write_water(self._grid, d, np.hypot(ux, uy), self._dx)
