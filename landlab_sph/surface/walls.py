@@ -141,10 +141,18 @@ def _ghosts_of(x, y, radius, kind, clear, x0, y0, dx, dy, gx, gy, flip, k0, writ
     i, j = _node(x, y, x0, y0, dx, dy)
     if 0 <= i < kind.shape[1] and 0 <= j < kind.shape[0] and (clear[j, i] - 1) * min(dx, dy) >= radius:
         return 0  # most particles: no wall near (one look-up instead of four searches)
-    x_lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, -1)
-    x_hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 0, 1)
-    y_lo = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, -1)
-    y_hi = _wall_face(x, y, radius, kind, x0, y0, dx, dy, 1, 1)
+    # the four searches in a loop: numba compiles a callee once per constant argument, once for run-time ones
+    x_lo = x_hi = y_lo = y_hi = np.nan
+    for side in range(4):  # (axis, step): (0, -1), (0, 1), (1, -1), (1, 1)
+        face = _wall_face(x, y, radius, kind, x0, y0, dx, dy, side // 2, 2 * (side % 2) - 1)
+        if side == 0:
+            x_lo = face
+        elif side == 1:
+            x_hi = face
+        elif side == 2:
+            y_lo = face
+        else:
+            y_hi = face
     if np.isnan(x_lo) and np.isnan(x_hi) and np.isnan(y_lo) and np.isnan(y_hi):
         return 0  # near a wall but no face along either axis in reach (and no allocation)
     xs = np.empty(2 * _MAX_IMAGES)
@@ -256,9 +264,11 @@ def _mirror_ghosts(x, y, radius, kind, clear, x0, y0, dx, dy):
     count = np.zeros(n + 1, dtype=np.int64)
     dummy = np.zeros(0)
     dummy_flip = np.zeros(0, dtype=np.int8)
+    write = dummy.size > 0  # False, known at run time only: one build of _ghosts_of, not one per constant
+    offset0 = np.int64(0)
     for i in prange(n):
-        count[i + 1] = _ghosts_of(x[i], y[i], radius[i], kind, clear, x0, y0, dx, dy, dummy, dummy, dummy_flip, 0,
-                                  False)
+        count[i + 1] = _ghosts_of(x[i], y[i], radius[i], kind, clear, x0, y0, dx, dy, dummy, dummy, dummy_flip, offset0,
+                                  write)
     offset = np.cumsum(count)
     m = offset[-1]
     gx = np.empty(m)
@@ -266,7 +276,7 @@ def _mirror_ghosts(x, y, radius, kind, clear, x0, y0, dx, dy):
     flip = np.empty(m, dtype=np.int8)
     src = np.empty(m, dtype=np.int64)
     for i in prange(n):
-        _ghosts_of(x[i], y[i], radius[i], kind, clear, x0, y0, dx, dy, gx, gy, flip, offset[i], True)
+        _ghosts_of(x[i], y[i], radius[i], kind, clear, x0, y0, dx, dy, gx, gy, flip, offset[i], not write)
         for k in range(offset[i], offset[i + 1]):
             src[k] = i
     return gx, gy, src, flip
@@ -297,9 +307,9 @@ def _reflect_point(x, y, face, bx, by, axis):
     the face reflected by :func:`reflect_velocity` (on a bed level along the
     face, the coordinate mirror)."""
     if axis == 0:
-        rx, ry = reflect_velocity(x - face, 0.0, bx, by, 0)
+        rx, ry = reflect_velocity(x - face, 0.0, bx, by, axis)
         return face + rx, y + ry
-    rx, ry = reflect_velocity(0.0, y - face, bx, by, 1)
+    rx, ry = reflect_velocity(0.0, y - face, bx, by, axis)
     return x + rx, face + ry
 
 
@@ -345,6 +355,7 @@ abla b / J^2` (``g`` [m/s^2]), reversed
     """
     n = x.shape[0]
     done = np.zeros(n, dtype=np.int8)
+    x_axis, y_axis = np.int64(0), np.int64(1)  # run-time values: one build of each callee, not one per constant
     for p in prange(n):
         if node_kind_at(x[p], y[p], kind, x0, y0, dx, dy) != WALL:
             continue
@@ -362,17 +373,17 @@ abla b / J^2` (``g`` [m/s^2]), reversed
                                         coef, x0, y0, dx, dy)
             xr, yr = x[p], y[p]
             if mode & 1:
-                xr, yr = _reflect_point(xr, yr, fx, bx, by, 0)
+                xr, yr = _reflect_point(xr, yr, fx, bx, by, x_axis)
             if mode & 2:
-                xr, yr = _reflect_point(xr, yr, fy, bx, by, 1)
+                xr, yr = _reflect_point(xr, yr, fy, bx, by, y_axis)
             if node_kind_at(xr, yr, kind, x0, y0, dx, dy) != WALL:
                 ux, uy = vx[p], vy[p]
                 if mode & 1:
                     theta = (fx - x_old[p]) / (x[p] - x_old[p])
-                    ux, uy = _wall_kick(ux, uy, bx, by, 0, theta, dt, g)
+                    ux, uy = _wall_kick(ux, uy, bx, by, x_axis, theta, dt, g)
                 if mode & 2:
                     theta = (fy - y_old[p]) / (y[p] - y_old[p])
-                    ux, uy = _wall_kick(ux, uy, bx, by, 1, theta, dt, g)
+                    ux, uy = _wall_kick(ux, uy, bx, by, y_axis, theta, dt, g)
                 x[p] = xr
                 y[p] = yr
                 vx[p] = ux
